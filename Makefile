@@ -1,18 +1,43 @@
 # mdyn - build, test and install.
 #
-#   make                     build/libmdyn.a
-#   make test                build and run every test (non-zero exit on failure)
-#   make test SANITIZE=1     the same under ASan + UBSan
-#   make test CC=clang       the same with clang
-#   make test SCALAR=float   the float build of the same sources
-#   make examples bench cortex-m install PREFIX=... clean
+#   make                     the libraries and programs of the default variant (build/)
+#   make test                build and run every test; prints passed / failed / skipped
+#   make demo                the main job: gravity compensation of a simulated arm over CAN
+#   make install PREFIX=...  headers, libraries, programs, pkg-config files, CMake package
+#   make examples bench cortex-m coverage lint valgrind clean
 #
-# Variants (compiler, scalar, sanitizer) build into separate directories so
-# that switching between them never mixes objects.
+# Settings (each one selects its own build directory, see below):
+#   CC=clang  SCALAR=double|float  MAX_DOF=8  JOINTBUS_MAX_JOINTS=16
+#   GRAVCOMP_HIST_BINS=200  SANITIZE=1  COVERAGE=1  M32=1  OPT=-O2
+#
+# The house: one layer per folder, each with its public headers in
+# LAYER/include/mdyn/ (the core's in include/mdyn/) and one archive. A layer
+# is compiled with the include paths of itself and the layers below it only,
+# so an upward #include fails to compile (tests/build/check_layering.sh):
+#
+#   programs/          gravcomp, virtual_arm; bus config files, candump logs,
+#                      text models, options         -> libmdyn_programs.a
+#   drivers/socketcan/ Linux SocketCAN transport     -> libmdyn_socketcan.a
+#   control/           controllers (gravity comp.)   -> libmdyn_control.a
+#   sim/               simulated arm and actuators   -> libmdyn_sim.a
+#   can/               CAN frames, transport contract, codecs, units, joint bus
+#                                                    -> libmdyn_can.a
+#   include/ + src/    the dynamics core and the bundled robot tables
+#                                                    -> libmdyn.a
+#
+# control/ and sim/ sit side by side on can/; drivers/ sees only can/ and
+# the core; programs/ may use everything.
+
+.DEFAULT_GOAL := all
 
 CC       ?= cc
 SCALAR   ?= double
+MAX_DOF  ?= 8
+JOINTBUS_MAX_JOINTS ?= 16
+GRAVCOMP_HIST_BINS  ?= 200
 SANITIZE ?= 0
+COVERAGE ?= 0
+M32      ?= 0
 PREFIX   ?= /usr/local
 OPT      ?= -O2
 
@@ -20,10 +45,15 @@ ifeq ($(origin CC),default)
 CC := cc
 endif
 
+# A size setting given as a raw -D flag would build into the default
+# directory and, worse, be forgotten by the installed pkg-config files.
+ABI_MACROS := MDYN_SCALAR MDYN_MAX_DOF MDYN_JOINTBUS_MAX_JOINTS MDYN_GRAVCOMP_HIST_BINS
+$(foreach m,$(ABI_MACROS),$(if $(filter -D$(m)=% -D$(m),$(CPPFLAGS) $(CFLAGS)),\
+  $(error $(m) given in CPPFLAGS/CFLAGS: use make $(patsubst MDYN_%,%,$(m))=VALUE, which selects its own build directory)))
+
 CC_NAME := $(notdir $(firstword $(CC)))
-COVERAGE ?= 0
-M32      ?= 0
-VARIANT := $(CC_NAME)-$(SCALAR)$(if $(filter 1,$(SANITIZE)),-san,)$(if $(filter 1,$(COVERAGE)),-cov,)$(if $(filter 1,$(M32)),-m32,)
+# The variant directory names every setting that differs from the default.
+VARIANT := $(CC_NAME)-$(SCALAR)$(if $(filter-out 8,$(MAX_DOF)),-dof$(MAX_DOF),)$(if $(filter-out 16,$(JOINTBUS_MAX_JOINTS)),-joints$(JOINTBUS_MAX_JOINTS),)$(if $(filter-out 200,$(GRAVCOMP_HIST_BINS)),-bins$(GRAVCOMP_HIST_BINS),)$(if $(filter 1,$(SANITIZE)),-san,)$(if $(filter 1,$(COVERAGE)),-cov,)$(if $(filter 1,$(M32)),-m32,)
 ifeq ($(VARIANT),cc-double)
 BUILD ?= build
 else
@@ -33,7 +63,12 @@ endif
 WARN := -std=c99 -pedantic -Wall -Wextra -Werror -Wconversion -Wdouble-promotion \
         -Wshadow -Wundef -Wcast-align -Wstrict-prototypes -Wmissing-prototypes \
         -Wpointer-arith -Wvla
-CPPFLAGS_ALL := -Iinclude -DMDYN_SCALAR=$(SCALAR) $(CPPFLAGS)
+# The settings that change struct sizes or symbols: the library and every
+# program that uses it must agree (the headers make a mismatch fail to link).
+CONFIG_DEFS := -DMDYN_SCALAR=$(SCALAR) -DMDYN_MAX_DOF=$(MAX_DOF) \
+               -DMDYN_JOINTBUS_MAX_JOINTS=$(JOINTBUS_MAX_JOINTS) \
+               -DMDYN_GRAVCOMP_HIST_BINS=$(GRAVCOMP_HIST_BINS)
+CPPFLAGS_ALL := $(CONFIG_DEFS) $(CPPFLAGS)
 CFLAGS_ALL   := $(WARN) $(OPT) -g $(CFLAGS)
 LDLIBS_ALL   := -lm $(LDLIBS)
 ifeq ($(SANITIZE),1)
@@ -52,40 +87,88 @@ CFLAGS_ALL  += -m32
 LDFLAGS     += -m32
 endif
 
-# Three libraries: the dynamics core (src/, with the bundled robot models in
-# src/models/), the portable CAN joint bus (drivers/can/: codecs and joint-bus
-# layer, no OS) and the host side (drivers/socketcan/: Linux SocketCAN, logs,
-# bus configuration; drivers/sim/: simulated actuators and arm; drivers/host/:
-# the command-line programs' model loader and option parsing).
-CORE_SRCS := $(wildcard src/*.c src/models/*.c)
-CAN_SRCS  := $(wildcard drivers/can/*.c)
-HOST_SRCS := $(wildcard drivers/socketcan/*.c drivers/sim/*.c drivers/host/*.c)
-LIB_SRCS  := $(CORE_SRCS)
-CORE_OBJS := $(patsubst %.c,$(BUILD)/obj/%.o,$(CORE_SRCS))
-CAN_OBJS  := $(patsubst %.c,$(BUILD)/obj/%.o,$(CAN_SRCS))
-HOST_OBJS := $(patsubst %.c,$(BUILD)/obj/%.o,$(HOST_SRCS))
-LIB       := $(BUILD)/libmdyn.a
-CAN_LIB   := $(BUILD)/libmdyn_can.a
-HOST_LIB  := $(BUILD)/libmdyn_socketcan.a
-ALL_LIBS  := $(if $(HOST_SRCS),$(HOST_LIB)) $(if $(CAN_SRCS),$(CAN_LIB)) $(LIB)
-CPPFLAGS_ALL += -Idrivers/can -Idrivers/socketcan -Idrivers/sim -Idrivers/host
-# The Linux side needs POSIX and Linux interfaces beyond C99.
-$(HOST_OBJS): CPPFLAGS_ALL += -D_DEFAULT_SOURCE
+# Flags stamp: every object depends on it, and it is rewritten only when the
+# compiler or a flag changed, so a changed flag rebuilds everything.
+FLAGS_STAMP := $(BUILD)/flags.stamp
+FLAGS_NOW   := $(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) | $(LDFLAGS) | $(LDLIBS_ALL)
+ifneq ($(file <$(FLAGS_STAMP)),$(FLAGS_NOW))
+$(shell mkdir -p $(BUILD))
+$(file >$(FLAGS_STAMP),$(FLAGS_NOW))
+endif
 
-TEST_SRCS := $(filter-out tests/test_util.c,$(wildcard tests/test_*.c))
-TEST_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRCS))
-# Tests that need a CAN interface (vcan): built with the others, run by
-# `make test-vcan` (natively or inside a VM).
-VCAN_TEST_SRCS := $(wildcard tests/vcan/test_*.c)
-VCAN_TEST_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(VCAN_TEST_SRCS))
-TEST_UTIL := $(BUILD)/tests/test_util.o
-TEST_LIBS := $(if $(filter 1,$(M32)),-lcmocka,$(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka))
+# ---- layers: sources, include paths, archives -----------------------------
+CORE_SRCS     := $(wildcard src/*.c src/models/*.c)
+CAN_SRCS      := $(wildcard can/*.c)
+CONTROL_SRCS  := $(wildcard control/*.c)
+SIM_SRCS      := $(wildcard sim/*.c)
+DRIVERS_SRCS  := $(wildcard drivers/socketcan/*.c)
+PROGRAM_MAINS := programs/gravcomp.c programs/virtual_arm.c
+PROGRAMS_SRCS := $(filter-out $(PROGRAM_MAINS),$(wildcard programs/*.c))
+
+INC_CORE     := -Iinclude
+INC_CAN      := $(INC_CORE) -Ican/include
+INC_CONTROL  := $(INC_CAN) -Icontrol/include
+INC_SIM      := $(INC_CAN) -Isim/include
+INC_DRIVERS  := $(INC_CAN) -Idrivers/socketcan/include
+INC_PROGRAMS := $(INC_CONTROL) -Isim/include -Idrivers/socketcan/include -Iprograms/include
+# What a user of the installed tree sees: every public header.
+INC_PUBLIC   := $(INC_PROGRAMS)
+
+obj = $(patsubst %.c,$(BUILD)/obj/%.o,$(1))
+CORE_OBJS     := $(call obj,$(CORE_SRCS))
+CAN_OBJS      := $(call obj,$(CAN_SRCS))
+CONTROL_OBJS  := $(call obj,$(CONTROL_SRCS))
+SIM_OBJS      := $(call obj,$(SIM_SRCS))
+DRIVERS_OBJS  := $(call obj,$(DRIVERS_SRCS))
+PROGRAMS_OBJS := $(call obj,$(PROGRAMS_SRCS) $(PROGRAM_MAINS))
+
+$(CORE_OBJS):     LAYER_INC := $(INC_CORE)
+$(CAN_OBJS):      LAYER_INC := $(INC_CAN)
+$(CONTROL_OBJS):  LAYER_INC := $(INC_CONTROL)
+$(SIM_OBJS):      LAYER_INC := $(INC_SIM)
+$(DRIVERS_OBJS):  LAYER_INC := $(INC_DRIVERS)
+$(PROGRAMS_OBJS): LAYER_INC := $(INC_PROGRAMS)
+# The Linux side needs POSIX and Linux interfaces beyond C99.
+$(DRIVERS_OBJS) $(PROGRAMS_OBJS): LAYER_DEFS := -D_DEFAULT_SOURCE
+
+LIBDIR       := $(BUILD)/lib
+LIB          := $(LIBDIR)/libmdyn.a
+CAN_LIB      := $(LIBDIR)/libmdyn_can.a
+CONTROL_LIB  := $(LIBDIR)/libmdyn_control.a
+SIM_LIB      := $(LIBDIR)/libmdyn_sim.a
+DRIVERS_LIB  := $(LIBDIR)/libmdyn_socketcan.a
+PROGRAMS_LIB := $(LIBDIR)/libmdyn_programs.a
+# Link order: higher layers first.
+ALL_LIBS := $(PROGRAMS_LIB) $(DRIVERS_LIB) $(CONTROL_LIB) $(SIM_LIB) $(CAN_LIB) $(LIB)
+
+$(LIB): $(CORE_OBJS)
+$(CAN_LIB): $(CAN_OBJS)
+$(CONTROL_LIB): $(CONTROL_OBJS)
+$(SIM_LIB): $(SIM_OBJS)
+$(DRIVERS_LIB): $(DRIVERS_OBJS)
+$(PROGRAMS_LIB): $(call obj,$(PROGRAMS_SRCS))
+
+PROGRAM_BINS := $(patsubst programs/%.c,$(BUILD)/bin/%,$(PROGRAM_MAINS))
 
 EXAMPLE_SRCS := $(wildcard examples/*.c)
 EXAMPLE_BINS := $(patsubst examples/%.c,$(BUILD)/examples/%,$(EXAMPLE_SRCS))
 
-.PHONY: all test test-build demo lecture deps examples bench cortex-m install clean coverage lint valgrind
-all: $(ALL_LIBS)
+# Tests, grouped by kind: unit (one layer, in memory), integration (several
+# layers, files, scripts), vcan (a kernel CAN stack), build (the build and the
+# installed tree), fuzz (mk/can.mk, mk/vcan.mk).
+TEST_SRCS      := $(wildcard tests/unit/test_*.c tests/integration/test_*.c)
+TEST_BINS      := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRCS))
+VCAN_TEST_SRCS := $(wildcard tests/vcan/test_*.c)
+VCAN_TEST_BINS := $(patsubst tests/%.c,$(BUILD)/tests/%,$(VCAN_TEST_SRCS))
+TEST_SUPPORT_SRCS := $(wildcard tests/support/*.c)
+TEST_SUPPORT_OBJS := $(call obj,$(TEST_SUPPORT_SRCS))
+$(TEST_SUPPORT_OBJS): LAYER_INC := $(INC_PUBLIC) -Itests/support
+TEST_LIBS := $(if $(filter 1,$(M32)),-lcmocka,$(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka))
+
+.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m clean coverage lint valgrind print-%
+all: libs programs
+libs: $(ALL_LIBS)
+programs: $(PROGRAM_BINS)
 
 # Host packages (CMocka; clang or the Arm toolchain when asked for), installed
 # on a fresh Debian machine by tools/ensure-deps.sh.
@@ -96,40 +179,41 @@ deps:
 # V=1 shows the full compiler command lines.
 Q := $(if $(filter 1,$(V)),,@)
 
-$(BUILD)/obj/%.o: %.c
+$(BUILD)/obj/%.o: %.c $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CC      $<",true)
-	$(Q)$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+	$(Q)$(CC) $(LAYER_INC) $(LAYER_DEFS) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
 
-$(LIB): $(CORE_OBJS)
-$(CAN_LIB): $(CAN_OBJS)
-$(HOST_LIB): $(HOST_OBJS)
-$(LIB) $(CAN_LIB) $(HOST_LIB):
+$(ALL_LIBS):
 	@mkdir -p $(@D)
 	@rm -f $@
 	@$(if $(Q),echo "  AR      $@",true)
 	$(Q)ar rcs $@ $^
 
-$(TEST_UTIL): tests/test_util.c tests/test_util.h
+$(BUILD)/bin/%: $(BUILD)/obj/programs/%.o $(ALL_LIBS)
 	@mkdir -p $(@D)
-	@$(if $(Q),echo "  CCLD    $@",true)
-	$(Q)$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP -c $< -o $@
+	@$(if $(Q),echo "  LD      $@",true)
+	$(Q)$(CC) $(CFLAGS_ALL) $< $(ALL_LIBS) $(LDFLAGS) $(LDLIBS_ALL) -o $@
 
-$(BUILD)/tests/%: tests/%.c $(TEST_UTIL) $(ALL_LIBS)
+# Tests and examples see every public header, as an installed tree does.
+$(BUILD)/tests/%: tests/%.c $(TEST_SUPPORT_OBJS) $(ALL_LIBS) $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CCLD    $@",true)
-	$(Q)$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -Itests -MMD -MP $< $(TEST_UTIL) $(ALL_LIBS) $(LDFLAGS) $(TEST_LIBS) $(LDLIBS_ALL) -o $@
+	$(Q)$(CC) $(INC_PUBLIC) -Itests/support -Itests -D_DEFAULT_SOURCE $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP $< $(TEST_SUPPORT_OBJS) $(ALL_LIBS) $(LDFLAGS) $(TEST_LIBS) $(LDLIBS_ALL) -o $@
 
-# Host programs link everything; they may use POSIX.
-$(BUILD)/examples/%: examples/%.c $(ALL_LIBS)
+$(BUILD)/examples/%: examples/%.c $(ALL_LIBS) $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CCLD    $@",true)
-	$(Q)$(CC) $(CPPFLAGS_ALL) -D_DEFAULT_SOURCE $(CFLAGS_ALL) -MMD -MP $< $(ALL_LIBS) $(LDFLAGS) $(LDLIBS_ALL) -o $@
+	$(Q)$(CC) $(INC_PUBLIC) -D_DEFAULT_SOURCE $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP $< $(ALL_LIBS) $(LDFLAGS) $(LDLIBS_ALL) -o $@
 
 examples: $(EXAMPLE_BINS)
 
-# Make fragments of the larger parts (robot models, CAN, vcan tests); each
-# adds its targets and may add prerequisites to EXTRA_TEST_DEPS.
+# `make print-VAR` shows a variable (the layering and ABI checks use it).
+print-%:
+	@printf '%s\n' '$($*)'
+
+# Make fragments of the larger parts (robot models, CAN fuzzing, vcan tests,
+# install); each adds its targets and may add prerequisites to EXTRA_TEST_DEPS.
 -include $(sort $(wildcard mk/*.mk))
 
 # Tests are built after `deps`, which installs CMocka where it is missing.
@@ -137,13 +221,13 @@ test: deps
 	@$(MAKE) --no-print-directory test-build
 	@sh tests/run_tests.sh $(BUILD) $(SCALAR)
 
-test-build: $(TEST_BINS) $(VCAN_TEST_BINS) $(EXAMPLE_BINS) $(EXTRA_TEST_DEPS)
+test-build: $(TEST_BINS) $(VCAN_TEST_BINS) $(EXAMPLE_BINS) $(PROGRAM_BINS) $(EXTRA_TEST_DEPS)
 
 # The main job: gravity compensation of a simulated 7-DOF arm on a virtual
 # CAN bus (natively on vcan0, or inside a VM where the kernel has no CAN),
 # with a summary table and a plot (tools/demo.sh).
 demo: deps
-	@$(MAKE) --no-print-directory examples
+	@$(MAKE) --no-print-directory programs
 	@sh tools/demo.sh $(BUILD)
 
 # The lecture's worked examples, computed by the library.
@@ -153,33 +237,49 @@ lecture: $(BUILD)/examples/lecture_2link
 bench: $(BUILD)/bench/bench_dynamics
 	$(BUILD)/bench/bench_dynamics
 
-$(BUILD)/bench/%: bench/%.c $(LIB)
+$(BUILD)/bench/%: bench/%.c $(LIB) $(FLAGS_STAMP)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CCLD    $@",true)
-	$(Q)$(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP $< $(LIB) $(LDFLAGS) $(LDLIBS_ALL) -o $@
+	$(Q)$(CC) $(INC_CORE) $(CPPFLAGS_ALL) $(CFLAGS_ALL) -MMD -MP $< $(LIB) $(LDFLAGS) $(LDLIBS_ALL) -o $@
 
-# The core must build for a microcontroller with no OS: compile every source
-# for Cortex-M0 (no FPU) and Cortex-M4F and report the code size.
+# The portable layers (core, CAN, controllers, simulator) must build for a
+# microcontroller with no OS: compile every source for Cortex-M0 (no FPU)
+# and Cortex-M4F, each layer with its own include paths, and report the
+# code size.
 ARM_CC ?= arm-none-eabi-gcc
 cortex-m:
 	@sh tools/ensure-deps.sh cortex-m
 	@for cpu in "cortex-m0 -mfloat-abi=soft" "cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16"; do \
 	  for s in double float; do \
-	    d=build/arm-$${cpu%% *}-$$s; mkdir -p $$d; \
-	    for f in $(CORE_SRCS) $(CAN_SRCS); do \
-	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections -Iinclude -Idrivers/can \
-	        -DMDYN_SCALAR=$$s -c $$f -o $$d/$$(basename $$f .c).o || exit 1; \
+	    d=build/arm-$${cpu%% *}-$$s; rm -rf $$d; mkdir -p $$d; \
+	    for f in $(CORE_SRCS); do \
+	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections $(INC_CORE) \
+	        -DMDYN_SCALAR=$$s -c $$f -o $$d/core_$$(basename $$f .c).o || exit 1; \
 	    done; \
-	    echo "$${cpu%% *} $$s: $$(arm-none-eabi-size -t $$d/*.o | tail -1 | awk '{print $$1" B text, "$$2+$$3" B data+bss"}')"; \
+	    for f in $(CAN_SRCS); do \
+	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections $(INC_CAN) \
+	        -DMDYN_SCALAR=$$s -c $$f -o $$d/can_$$(basename $$f .c).o || exit 1; \
+	    done; \
+	    for f in $(CONTROL_SRCS); do \
+	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections $(INC_CONTROL) \
+	        -DMDYN_SCALAR=$$s -c $$f -o $$d/control_$$(basename $$f .c).o || exit 1; \
+	    done; \
+	    for f in $(SIM_SRCS); do \
+	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections $(INC_SIM) \
+	        -DMDYN_SCALAR=$$s -c $$f -o $$d/sim_$$(basename $$f .c).o || exit 1; \
+	    done; \
+	    for l in core can control sim; do \
+	      echo "$${cpu%% *} $$s $$l: $$(arm-none-eabi-size -t $$d/$${l}_*.o | tail -1 | awk '{print $$1" B text, "$$2+$$3" B data+bss"}')"; \
+	    done; \
 	  done; \
 	done
 
-# Line and branch coverage of src/ by the test suite; fails below 95 % of
-# lines or 90 % of branches (tools/coverage.sh).
+# Line and branch coverage by the test suite; fails below 95 % of lines or
+# 90 % of branches of the core (tools/coverage.sh).
 coverage:
 	@sh tools/ensure-deps.sh test coverage
 	@$(MAKE) --no-print-directory COVERAGE=1 test-build
-	@sh tools/coverage.sh build/$(CC_NAME)-$(SCALAR)-cov $(SCALAR)
+	@sh tools/coverage.sh $$($(MAKE) --no-print-directory -s COVERAGE=1 print-BUILD) $(SCALAR)
 
 # Static analysis: cppcheck with the MISRA C:2012 addon, clang-tidy, and
 # gcc -fanalyzer, over the portable sources (tools/lint.sh; deviations in
@@ -193,13 +293,6 @@ valgrind:
 	@sh tools/ensure-deps.sh test valgrind
 	@$(MAKE) --no-print-directory test-build
 	@sh tests/run_tests.sh $(BUILD) $(SCALAR) valgrind
-
-install: $(ALL_LIBS)
-	mkdir -p $(DESTDIR)$(PREFIX)/include/mdyn $(DESTDIR)$(PREFIX)/lib/pkgconfig
-	cp include/mdyn/*.h $(DESTDIR)$(PREFIX)/include/mdyn/
-	cp $(LIB) $(DESTDIR)$(PREFIX)/lib/
-	sed -e 's|@PREFIX@|$(PREFIX)|g' -e 's|@SCALAR@|$(SCALAR)|g' mdyn.pc.in \
-	  > $(DESTDIR)$(PREFIX)/lib/pkgconfig/mdyn.pc
 
 clean:
 	rm -rf build

@@ -1,5 +1,5 @@
 # mk/can.mk - fuzzing of the portable CAN codecs and the joint bus
-# (drivers/can/, issue 5).
+# (can/).
 #   make fuzz-can    builds tests/fuzz/fuzz_can_*.c and fuzz_jointbus.c with
 #                    clang -fsanitize=fuzzer,address,undefined and runs each
 #                    for CAN_FUZZ_SECONDS (default 6; 4 targets, about 25 s)
@@ -12,11 +12,11 @@ CAN_FUZZ_CC      ?= clang
 CAN_FUZZ_SECONDS ?= 6
 CAN_FUZZ_DIR     := build/fuzz-can
 CAN_FUZZ_FLAGS   := -std=c99 -g -O1 -Wall -Wextra -Werror -fsanitize=fuzzer,address,undefined \
-                    -fno-sanitize-recover=all -Iinclude -Idrivers/can -DMDYN_SCALAR=double
+                    -fno-sanitize-recover=all $(INC_CAN) -DMDYN_SCALAR=double
 CAN_FUZZ_TARGETS := can_mit can_odrive can_cia402 jointbus
-CAN_FUZZ_LIBSRC  := $(wildcard drivers/can/can_*.c) drivers/can/jointbus.c src/error.c
+CAN_FUZZ_LIBSRC  := $(CAN_SRCS) src/error.c
 
-$(CAN_FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_can_common.h $(CAN_FUZZ_LIBSRC) $(wildcard drivers/can/*.h)
+$(CAN_FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c tests/fuzz/fuzz_can_common.h $(CAN_FUZZ_LIBSRC) $(wildcard can/*.h can/include/mdyn/*.h)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  FUZZ    $@",true)
 	$(Q)$(CAN_FUZZ_CC) $(CAN_FUZZ_FLAGS) $< $(CAN_FUZZ_LIBSRC) -lm -o $@

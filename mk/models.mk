@@ -17,7 +17,7 @@ test-build: $(MODELS_FLAGS)
 $(MODELS_FLAGS): models-flags-force $(LIB)
 	@mkdir -p $(@D)
 	@printf "MDYN_CC='%s'\nMDYN_CPPFLAGS='%s'\nMDYN_CFLAGS='%s'\nMDYN_LDFLAGS='%s'\nMDYN_LDLIBS='%s'\n" \
-	  "$(CC)" "$(CPPFLAGS_ALL)" "$(CFLAGS_ALL)" "$(LDFLAGS)" "$(LDLIBS_ALL)" > $@.tmp
+	  "$(CC)" "$(INC_CORE) $(CPPFLAGS_ALL)" "$(CFLAGS_ALL)" "$(LDFLAGS)" "$(LDLIBS_ALL)" > $@.tmp
 	@mv $@.tmp $@
 
 models-reference:

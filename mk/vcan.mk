@@ -1,4 +1,4 @@
-# vcan integration tests and fuzzing of the host parsers (drivers/socketcan/).
+# vcan integration tests and fuzzing of the host parsers (programs/: candump logs, bus configuration files).
 #   make test-vcan   the tests/vcan programs against a real kernel CAN stack:
 #                    natively where vcan0 exists or can be created, else in a
 #                    qemu VM (tools/vcan-vm.sh); `make test` runs the same
@@ -9,15 +9,15 @@
 
 test-vcan: deps
 	@$(MAKE) --no-print-directory $(VCAN_TEST_BINS)
-	@sh tests/check_vcan.sh $(BUILD) $(SCALAR)
+	@sh tests/vcan/check_vcan.sh $(BUILD) $(SCALAR)
 
 FUZZ_CC      ?= clang
 FUZZ_SECONDS ?= 10
 FUZZ_DIR     := build/fuzz
 FUZZ_FLAGS   := -std=c99 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
-                -Iinclude -Idrivers/can -Idrivers/socketcan -DMDYN_SCALAR=double -D_DEFAULT_SOURCE
+                $(INC_PROGRAMS) -DMDYN_SCALAR=double -D_DEFAULT_SOURCE
 FUZZ_TARGETS := candump busconfig
-FUZZ_LIBSRC  := $(wildcard drivers/socketcan/*.c) $(wildcard drivers/can/*.c) $(wildcard src/*.c src/models/*.c)
+FUZZ_LIBSRC  := $(PROGRAMS_SRCS) $(DRIVERS_SRCS) $(CONTROL_SRCS) $(SIM_SRCS) $(CAN_SRCS) $(CORE_SRCS)
 
 $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_LIBSRC)
 	@mkdir -p $(@D)

@@ -1,30 +1,111 @@
 #!/bin/sh
-# Runs every test binary and script of one build variant and prints a closing
-# "N passed, N failed" line; exits non-zero if anything failed.
+# Runs every test suite of one build variant and counts what each did.
+#
+# Suites: the CMocka programs of BUILD/tests/unit and BUILD/tests/integration,
+# then the scripts tests/build/check_*.sh, tests/integration/check_*.sh and
+# tests/vcan/check_vcan.sh. A suite passes (exit 0), fails (any other exit),
+# or is SKIPPED: it exits 77 after printing "SKIPPED: reason" (the automake
+# convention). A skipped suite is never counted as passed. CMocka test cases
+# that called skip() are counted too, from the programs' own reports.
+#
+# Strict mode (MDYN_STRICT_SKIP=1, and always under CI=true): a skip fails
+# the run unless the suite may skip in this build variant. The only such case
+# is check_demo in sanitizer, coverage and 32-bit builds, whose real-time
+# scenarios they are too slow for (their code is tested in memory by
+# test_simarm and test_gravcomp).
+#
+# Closing lines:  "test cases: N passed, N failed, N skipped"
+#                 "suites: N passed, N failed, N skipped"
+# Exit status 0 only when nothing failed (and, strict, nothing skipped).
 # Usage: tests/run_tests.sh BUILD_DIR SCALAR [valgrind]
-# With "valgrind", every test binary runs under memcheck; any error or leak
-# fails it.
+# With "valgrind", only the test programs run, each under memcheck; any
+# error or leak fails it.
 build=${1:-build}
 scalar=${2:-double}
 wrap=""
 if [ "${3:-}" = valgrind ]; then
     wrap="valgrind -q --error-exitcode=99 --leak-check=full --errors-for-leak-kinds=all --show-leak-kinds=all"
 fi
+strict=${MDYN_STRICT_SKIP:-0}
+[ "${CI:-}" != true ] || strict=1
+may_skip=""
+case "$build" in
+*-san*|*-cov*|*-m32*) may_skip="check_demo" ;;
+esac
+
 passed=0
 failed=0
+skipped=0
 failed_names=""
-for t in "$build"/tests/test_*; do
+skipped_names=""
+bad_skips=""
+cases_passed=0
+cases_failed=0
+cases_skipped=0
+log=$(mktemp)
+trap 'rm -f "$log" "$log.rc"' EXIT INT TERM
+
+# Adds the CMocka report of the last suite (in $log) to the case counts.
+count_cases() {
+    n=$(sed -n 's/^\[  PASSED  \] \([0-9][0-9]*\) test.*/\1/p' "$log" | awk '{s += $1} END {print s + 0}')
+    cases_passed=$((cases_passed + n))
+    n=$(sed -n 's/^\[  FAILED  \] \([0-9][0-9]*\) test.*/\1/p' "$log" | awk '{s += $1} END {print s + 0}')
+    cases_failed=$((cases_failed + n))
+    n=$(sed -n 's/^\[  SKIPPED \] \([0-9][0-9]*\) test.*/\1/p' "$log" | awk '{s += $1} END {print s + 0}')
+    cases_skipped=$((cases_skipped + n))
+    if [ "$n" -gt 0 ]; then
+        skipped_names="$skipped_names $1($n cases)"
+        bad_skips="$bad_skips $1($n cases)"
+    fi
+}
+
+# run NAME COMMAND...: runs one suite, shows its output, counts its outcome.
+run() {
+    name=$1
+    shift
+    echo "== $name"
+    # The output streams as it comes (the VM suites take a minute).
+    { "$@"; echo $? > "$log.rc"; } 2>&1 | tee "$log"
+    rc=$(cat "$log.rc")
+    count_cases "$name"
+    if [ "$rc" -eq 0 ]; then
+        passed=$((passed + 1))
+    elif [ "$rc" -eq 77 ]; then
+        skipped=$((skipped + 1))
+        skipped_names="$skipped_names $name"
+        grep -q "SKIPPED: " "$log" || echo "run_tests: $name exited 77 without saying why (SKIPPED: reason)"
+        case " $may_skip " in
+        *" $(basename "$name" .sh) "*) ;;
+        *) bad_skips="$bad_skips $name" ;;
+        esac
+    else
+        failed=$((failed + 1))
+        failed_names="$failed_names $name"
+    fi
+}
+
+for t in "$build"/tests/unit/test_* "$build"/tests/integration/test_*; do
     case "$t" in *.o|*.d) continue ;; esac
     [ -x "$t" ] || continue
-    echo "== $t"
-    if $wrap "$t"; then passed=$((passed + 1)); else failed=$((failed + 1)); failed_names="$failed_names $t"; fi
+    # shellcheck disable=SC2086
+    run "$t" $wrap "$t"
 done
-for s in tests/check_*.sh; do
-    [ -f "$s" ] || continue
-    echo "== $s"
-    if sh "$s" "$build" "$scalar"; then passed=$((passed + 1)); else failed=$((failed + 1)); failed_names="$failed_names $s"; fi
-done
+if [ -z "$wrap" ]; then
+    for s in tests/build/check_*.sh tests/integration/check_*.sh tests/vcan/check_vcan.sh; do
+        [ -f "$s" ] || continue
+        run "$s" sh "$s" "$build" "$scalar"
+    done
+fi
+
 echo
 [ -z "$failed_names" ] || echo "failed:$failed_names"
-echo "suites: $passed passed, $failed failed"
-[ "$failed" -eq 0 ]
+[ -z "$skipped_names" ] || echo "skipped:$skipped_names"
+status=0
+[ "$failed" -eq 0 ] || status=1
+if [ "$strict" = 1 ] && [ -n "$bad_skips" ]; then
+    echo "run_tests: FAIL: strict mode (CI): these must run in this build and were skipped:$bad_skips"
+    status=1
+fi
+echo "test cases: $cases_passed passed, $cases_failed failed, $cases_skipped skipped"
+echo "suites: $passed passed, $failed failed, $skipped skipped"
+exit "$status"

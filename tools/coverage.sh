@@ -11,7 +11,7 @@ sh tests/run_tests.sh "$build" "$scalar" > "$build/test-output.txt" 2>&1 || {
     echo "coverage: the tests failed" >&2
     exit 1
 }
-tail -n 1 "$build/test-output.txt"
+tail -n 2 "$build/test-output.txt"
 # Unreachable branches (e.g. a compiler's own checks) are excluded; the
 # objects of src/ are the only ones reported.
 opts="--root . --filter src/ --object-directory $build/obj --exclude-unreachable-branches"
@@ -19,9 +19,11 @@ echo "== line coverage of src/"
 gcovr $opts "$build/obj"
 echo "== branch coverage of src/"
 gcovr $opts --branches "$build/obj"
-echo "== the portable CAN layer, drivers/can/ (reported, not gated)"
-gcovr --root . --filter drivers/can/ --object-directory "$build/obj" --exclude-unreachable-branches \
-    --branches --print-summary "$build/obj" | tail -n 15
+for layer in can control sim; do
+    echo "== the portable layer $layer/ (reported, not gated)"
+    gcovr --root . --filter "$layer/" --object-directory "$build/obj" --exclude-unreachable-branches \
+        --branches --print-summary "$build/obj" | tail -n 15
+done
 echo "== totals of src/ (thresholds: 95 % lines, 90 % branches)"
 gcovr $opts --print-summary --fail-under-line 95 --fail-under-branch 90 \
     --txt "$build/coverage.txt" "$build/obj" | tail -n 3

@@ -14,7 +14,7 @@ the tests need neither Python nor Pinocchio.
 
 Robots:
 - URDF robots: tools/urdf2mdyn is run on example-robot-data's UR5 and Panda
-  URDFs and on mdyn's own tests/urdf/*.urdf; the generated C models are
+  URDFs and on mdyn's own tests/data/urdf/*.urdf; the generated C models are
   written to tests/data/model_<robot>.c/.h (the third-party URDFs are not
   copied). Pinocchio loads the same URDF; joints that urdf2mdyn locks
   (moving joints leading to no tip) are locked at q = 0 with
@@ -30,6 +30,7 @@ continuous joints (nq = 2 in Pinocchio) get q = (cos, sin).
 
 import math
 import os
+import shutil
 import re
 import subprocess
 import sys
@@ -329,6 +330,16 @@ def urdf_robot(name, urdf, base, tips, extra, source, rel=None):
     return Robot(name, model, joints, types, f["joint"], f["pos"], source, "mdyn_model_" + name)
 
 
+def local_copy(urdf, erd):
+    """Copies a package's URDF under build/ so that the generated files name
+    it by a path relative to the checkout, not by this machine's site-packages
+    (the sha256 in the header identifies the file)."""
+    rel = os.path.join("build", "reference-urdf", "example-robot-data", os.path.relpath(urdf, erd))
+    os.makedirs(os.path.dirname(rel), exist_ok=True)
+    shutil.copyfile(urdf, rel)
+    return rel
+
+
 def main():
     os.chdir(ROOT)
     os.makedirs(DATA, exist_ok=True)
@@ -337,18 +348,19 @@ def main():
     panda = os.path.join(erd, "panda_description", "urdf", "panda.urdf")
     robots = [
         urdf_robot("ur5", ur5, "base_link", ["ee_link"], [],
-                   "example-robot-data ur_description/urdf/ur5_robot.urdf through tools/urdf2mdyn"),
+                   "example-robot-data ur_description/urdf/ur5_robot.urdf through tools/urdf2mdyn",
+                   local_copy(ur5, erd)),
         urdf_robot("panda_urdf", panda, "panda_link0", ["panda_hand_tcp"], [],
                    "example-robot-data panda_description/urdf/panda.urdf through tools/urdf2mdyn "
-                   "(fingers locked at q = 0)"),
-        urdf_robot("arm_serial", "tests/urdf/arm_serial.urdf", "base_link", ["tool"],
-                   ["--armature", "0.01", "--armature", "j2=0.05"], "tests/urdf/arm_serial.urdf"),
-        urdf_robot("arm_branched", "tests/urdf/arm_branched.urdf", "base", ["left_hand", "right_tool"], [],
-                   "tests/urdf/arm_branched.urdf (head_pan locked at q = 0)"),
-        urdf_robot("arm_prismatic", "tests/urdf/arm_prismatic.urdf", "frame", ["spindle"],
-                   ["--armature", "x_slide=0.5"], "tests/urdf/arm_prismatic.urdf"),
-        urdf_robot("mit_arm3_urdf", "tests/urdf/mit_arm3.urdf", "base", ["forearm"], ["--armature", "0.00216"],
-                   "tests/urdf/mit_arm3.urdf (= src/models/mit_arm3.c)"),
+                   "(fingers locked at q = 0)", local_copy(panda, erd)),
+        urdf_robot("arm_serial", "tests/data/urdf/arm_serial.urdf", "base_link", ["tool"],
+                   ["--armature", "0.01", "--armature", "j2=0.05"], "tests/data/urdf/arm_serial.urdf"),
+        urdf_robot("arm_branched", "tests/data/urdf/arm_branched.urdf", "base", ["left_hand", "right_tool"], [],
+                   "tests/data/urdf/arm_branched.urdf (head_pan locked at q = 0)"),
+        urdf_robot("arm_prismatic", "tests/data/urdf/arm_prismatic.urdf", "frame", ["spindle"],
+                   ["--armature", "x_slide=0.5"], "tests/data/urdf/arm_prismatic.urdf"),
+        urdf_robot("mit_arm3_urdf", "tests/data/urdf/mit_arm3.urdf", "base", ["forearm"], ["--armature", "0.00216"],
+                   "tests/data/urdf/mit_arm3.urdf (= src/models/mit_arm3.c)"),
     ]
     puma_arm = [jm * g * g for jm, g in zip(PUMA_JM, PUMA_G)]
     dh = [

@@ -7,43 +7,51 @@
 # its deviation.
 set -eu
 cd "$(dirname "$0")/.."
-# The portable code: the core, and the portable CAN layer once it exists.
-dirs="src src/models"
-[ -d drivers/can ] && dirs="$dirs drivers/can"
-incs="-Iinclude"
-[ -d drivers/can ] && incs="$incs -Idrivers/can"
-files=$(for d in $dirs; do ls "$d"/*.c; done)
+# The portable layers, each analysed with its own include paths (the ones
+# the build gives it): the core, the CAN layer, the controllers and the
+# simulator.
+layers="core:src,src/models:-Iinclude
+can:can:-Iinclude,-Ican/include
+control:control:-Iinclude,-Ican/include,-Icontrol/include
+sim:sim:-Iinclude,-Ican/include,-Isim/include"
 status=0
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 
+for entry in $layers; do
+layer=${entry%%:*}
+rest=${entry#*:}
+dirs=$(echo "${rest%%:*}" | tr , ' ')
+incs=$(echo "${rest#*:}" | tr , ' ')
+files=$(for d in $dirs; do ls "$d"/*.c; done)
 for scalar in double float; do
-    echo "== cppcheck + MISRA C:2012 ($scalar)"
-    mkdir -p "$work/cppcheck-$scalar"
+    echo "== $layer: cppcheck + MISRA C:2012 ($scalar)"
+    mkdir -p "$work/cppcheck-$layer-$scalar"
     # Project-wide deviations (docs/MISRA.md):
     #   D1 misra-c2012-15.5: early returns on argument validation.
     # Not MISRA: unusedFunction (a library's API has no callers inside it),
     # missingIncludeSystem (the system headers are not analysed).
     if ! cppcheck --quiet --std=c99 --enable=all --inconclusive --inline-suppr \
-        --addon=misra --error-exitcode=1 --cppcheck-build-dir="$work/cppcheck-$scalar" \
+        --addon=misra --error-exitcode=1 --cppcheck-build-dir="$work/cppcheck-$layer-$scalar" \
         $incs -DMDYN_SCALAR=$scalar \
         --suppress=misra-c2012-15.5 --suppress=unusedFunction --suppress=missingIncludeSystem \
         --template='{file}:{line}: {severity}: {id}: {message}' $dirs; then
         status=1
     fi
-    echo "== clang-tidy ($scalar)"
+    echo "== $layer: clang-tidy ($scalar)"
     # shellcheck disable=SC2086
     if ! clang-tidy --quiet $files -- -std=c99 $incs -DMDYN_SCALAR=$scalar > "$work/tidy.txt" 2>&1; then
         grep -E "warning:|error:" "$work/tidy.txt" || cat "$work/tidy.txt"
         status=1
     fi
-    echo "== gcc -fanalyzer ($scalar)"
+    echo "== $layer: gcc -fanalyzer ($scalar)"
     for f in $files; do
         if ! gcc -std=c99 -pedantic -O2 -fanalyzer -Wall -Wextra -Werror $incs -DMDYN_SCALAR=$scalar \
             -c "$f" -o "$work/a.o"; then
             status=1
         fi
     done
+done
 done
 if [ "$status" -eq 0 ]; then
     echo "lint: no findings (deviations: docs/MISRA.md)"

@@ -12,7 +12,7 @@
 # files back. The command's exit status becomes this script's exit status.
 #
 # Usage: tools/vcan-vm.sh [-t TIMEOUT_S] COMMAND [ARG...]
-#   e.g. tools/vcan-vm.sh sh tools/vcan/run-tests.sh build
+#   e.g. tools/vcan-vm.sh sh tests/vcan/run-vcan-suites.sh build
 # Environment: MDYN_VCAN_OUT (a host folder) receives what the command wrote
 # into $MDYN_VCAN_RESULTS/out; MDYN_VCAN_CACHE (default build/vcan-vm) keeps the kernel and
 # the initramfs between runs; MDYN_VCAN_KERNEL_PKG overrides the kernel

@@ -18,7 +18,7 @@
 #include <linux/can/error.h>
 #include <linux/can/raw.h>
 
-#include "mdyn_socketcan.h"
+#include "mdyn/mdyn_socketcan.h"
 
 #ifndef SO_RXQ_OVFL
 #define SO_RXQ_OVFL 40

@@ -2,7 +2,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
-#include "mdyn_busconfig.h"
+#include "mdyn/mdyn_busconfig.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mdyn_can.h"
+#include "mdyn/mdyn_can.h"
 
 /* Takes one frame from *data / *size; 0 when the input is used up. */
 static inline int fz_frame(const uint8_t **data, size_t *size, mdyn_can_frame *f)

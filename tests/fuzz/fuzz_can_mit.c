@@ -10,7 +10,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "mdyn_can_mit.h"
+#include "mdyn/mdyn_can_mit.h"
 #include "fuzz_can_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

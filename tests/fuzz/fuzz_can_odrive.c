@@ -11,7 +11,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "mdyn_can_odrive.h"
+#include "mdyn/mdyn_can_odrive.h"
 #include "fuzz_can_common.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

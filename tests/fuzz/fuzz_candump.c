@@ -4,7 +4,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "mdyn_candump.h"
+#include "mdyn/mdyn_candump.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 

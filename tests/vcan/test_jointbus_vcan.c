@@ -25,10 +25,10 @@
 
 #include <cmocka.h>
 
-#include "mdyn_busconfig.h"
-#include "mdyn_candump.h"
-#include "mdyn_jointbus.h"
-#include "mdyn_socketcan.h"
+#include "mdyn/mdyn_busconfig.h"
+#include "mdyn/mdyn_candump.h"
+#include "mdyn/mdyn_jointbus.h"
+#include "mdyn/mdyn_socketcan.h"
 
 #define IFACE "vcan0"
 

@@ -26,7 +26,7 @@
 
 #include <cmocka.h>
 
-#include "mdyn_socketcan.h"
+#include "mdyn/mdyn_socketcan.h"
 
 #define IFACE "vcan0"
 

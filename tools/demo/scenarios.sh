@@ -51,13 +51,13 @@ run() {
     dur=$2
     echo "== scenario $name"
     # shellcheck disable=SC2086
-    "$build/examples/virtual_arm" $common_arm --duration "$dur" --csv "$out/$name-arm.csv" $3 > "$out/$name-arm.txt" &
+    "$build/bin/virtual_arm" $common_arm --duration "$dur" --csv "$out/$name-arm.csv" $3 > "$out/$name-arm.txt" &
     arm=$!
     sleep 0.3
     # The controller runs until the arm's simulated run is over (the arm's
     # clock stands still while the simulator is stalled), then gets SIGINT.
     # shellcheck disable=SC2086
-    "$build/examples/gravcomp" $common_ctl --duration "$(awk "BEGIN { print $dur + 30 }")" --csv "$out/$name-ctl.csv" $4 \
+    "$build/bin/gravcomp" $common_ctl --duration "$(awk "BEGIN { print $dur + 30 }")" --csv "$out/$name-ctl.csv" $4 \
         > "$out/$name-summary.txt" 2> "$out/$name-ctl.err" &
     ctl=$!
     wait $arm

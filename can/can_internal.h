@@ -1,0 +1,122 @@
+/*
+ * can_internal.h - helpers shared by the portable CAN sources; not part of
+ * the API. Byte order helpers, frame kind checks, clamping.
+ */
+#ifndef MDYN_CAN_INTERNAL_H
+#define MDYN_CAN_INTERNAL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "mdyn/mdyn_can.h"
+
+#define CAN_KIND_FLAGS (MDYN_CAN_FLAG_EXT | MDYN_CAN_FLAG_RTR | MDYN_CAN_FLAG_FD | MDYN_CAN_FLAG_ERR)
+
+/* 1 when f is a classic data frame with a standard ID: no EXT, RTR, FD or
+ * ERR flag, ID within 11 bits, length within 8. */
+static inline int can_is_std_data(const mdyn_can_frame *f)
+{
+    return ((((uint32_t)f->flags & CAN_KIND_FLAGS) == 0U) && (f->id <= MDYN_CAN_STD_ID_MAX) &&
+            (f->len <= MDYN_CAN_CLASSIC_DLEN))
+               ? 1
+               : 0;
+}
+
+/* Clears *f and sets a classic standard-ID data frame header. */
+static inline void can_frame_init(mdyn_can_frame *f, uint32_t id, uint8_t len)
+{
+    uint32_t k;
+    f->id = id;
+    f->len = len;
+    f->flags = 0U;
+    f->timestamp_us = 0U;
+    for (k = 0U; k < MDYN_CAN_MAX_DLEN; ++k) {
+        f->data[k] = 0U;
+    }
+}
+
+static inline void can_put_u16le(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFU);
+    p[1] = (uint8_t)(v >> 8U);
+}
+
+static inline void can_put_u32le(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)(v & 0xFFU);
+    p[1] = (uint8_t)((v >> 8U) & 0xFFU);
+    p[2] = (uint8_t)((v >> 16U) & 0xFFU);
+    p[3] = (uint8_t)(v >> 24U);
+}
+
+static inline uint16_t can_get_u16le(const uint8_t *p)
+{
+    return (uint16_t)((uint16_t)p[0] | (uint16_t)((uint16_t)p[1] << 8U));
+}
+
+static inline uint32_t can_get_u32le(const uint8_t *p)
+{
+    return (uint32_t)p[0] | ((uint32_t)p[1] << 8U) | ((uint32_t)p[2] << 16U) | ((uint32_t)p[3] << 24U);
+}
+
+/* Two's complement reinterpretations without implementation-defined
+ * conversions of out-of-range values. */
+static inline int16_t can_u16_to_i16(uint16_t u)
+{
+    int32_t v = (int32_t)u;
+    if (v > 32767) {
+        v -= 65536;
+    }
+    return (int16_t)v;
+}
+
+static inline int32_t can_u32_to_i32(uint32_t u)
+{
+    int32_t v;
+    if (u > 0x7FFFFFFFU) {
+        const uint32_t magnitude_minus_one = 0xFFFFFFFFU - u; /* |v| - 1, at most 2^31 - 1 */
+        v = -(int32_t)magnitude_minus_one - 1;
+    } else {
+        v = (int32_t)u;
+    }
+    return v;
+}
+
+static inline uint16_t can_i16_to_u16(int16_t v)
+{
+    int32_t w = (int32_t)v;
+    if (w < 0) {
+        w += 65536;
+    }
+    return (uint16_t)w;
+}
+
+static inline uint32_t can_i32_to_u32(int32_t v)
+{
+    uint32_t u;
+    if (v < 0) {
+        const int32_t magnitude_minus_one = -(v + 1); /* |v| - 1, no overflow */
+        u = 0xFFFFFFFFU - (uint32_t)magnitude_minus_one;
+    } else {
+        u = (uint32_t)v;
+    }
+    return u;
+}
+
+/* x clamped to [lo, hi]; *clamped set to 1 when it was outside. */
+static inline mdyn_real can_clamp(mdyn_real x, mdyn_real lo, mdyn_real hi, int *clamped)
+{
+    mdyn_real y = x;
+    if (x < lo) {
+        y = lo;
+        *clamped = 1;
+    } else if (x > hi) {
+        y = hi;
+        *clamped = 1;
+    } else {
+        /* inside */
+    }
+    return y;
+}
+
+#endif /* MDYN_CAN_INTERNAL_H */

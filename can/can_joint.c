@@ -1,0 +1,282 @@
+/*
+ * can_joint.c - joint configuration defaults and checks, and the one place
+ * where protocol units become SI joint units and back (formulas in
+ * mdyn_can_joint.h).
+ */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "mdyn/mdyn_can_joint.h"
+#include "can_internal.h"
+
+#define TWO_PI MDYN_REAL_C(6.283185307179586476925286766559)
+#define ONE MDYN_REAL_C(1.0)
+#define ZERO MDYN_REAL_C(0.0)
+/* 2 pi / 65536: rad per increment of a 16-bit-per-turn encoder. */
+#define RAD_PER_INC16 MDYN_REAL_C(9.5873799242852576e-5)
+
+int mdyn_can_joint_config_default(mdyn_can_joint_config *c, uint32_t protocol, uint32_t node_id)
+{
+    const mdyn_mit_range *mit;
+    int rc = MDYN_OK;
+    if (c == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    mit = mdyn_mit_find_range(NULL, 0U, "mit-original");
+    c->protocol = (uint8_t)protocol;
+    c->node_id = (uint16_t)(node_id & 0xFFFFU);
+    c->reply_id = 0U;
+    c->direction = 1;
+    c->gear_ratio = ONE;
+    c->zero_offset = ZERO;
+    c->position_scale = ONE;
+    c->velocity_scale = ONE;
+    c->rated_torque = ONE;
+    c->torque_limit = ONE;
+    c->stale_after_us = 50000U;
+    if (mit != NULL) {
+        c->mit_range = *mit;
+    }
+    c->cia402_mapping = NULL;
+    c->cia402_mode = (int8_t)MDYN_CIA402_MODE_CST;
+    c->heartbeat_timeout_us = 0U;
+    switch (protocol) {
+    case MDYN_CAN_PROTO_MIT:
+    case MDYN_CAN_PROTO_MIT_DAMIAO: break;
+    case MDYN_CAN_PROTO_ODRIVE:
+        c->position_scale = TWO_PI;
+        c->velocity_scale = TWO_PI;
+        break;
+    case MDYN_CAN_PROTO_CIA402:
+        c->position_scale = RAD_PER_INC16;
+        c->velocity_scale = RAD_PER_INC16;
+        c->heartbeat_timeout_us = 300000U;
+        break;
+    default: rc = MDYN_ERR_BAD_ARG; break;
+    }
+    if (rc != MDYN_OK) {
+        const mdyn_can_joint_config zero = {0};
+        *c = zero;
+        c->protocol = (uint8_t)MDYN_CAN_PROTO_NONE;
+    }
+    return rc;
+}
+
+static int positive(mdyn_real x)
+{
+    return ((mdyn_isfinite(x) != 0) && (x > ZERO)) ? 1 : 0;
+}
+
+int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
+{
+    int ok = 1;
+    uint32_t proto;
+    uint32_t node;
+    if (c == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    proto = (uint32_t)c->protocol;
+    node = (uint32_t)c->node_id;
+    if ((c->direction != 1) && (c->direction != -1)) {
+        ok = 0;
+    }
+    if ((positive(c->gear_ratio) == 0) || (positive(c->position_scale) == 0) ||
+        (positive(c->velocity_scale) == 0) || (positive(c->torque_limit) == 0) ||
+        (mdyn_isfinite(c->zero_offset) == 0) || (c->stale_after_us == 0U)) {
+        ok = 0;
+    }
+    switch (proto) {
+    case MDYN_CAN_PROTO_MIT:
+    case MDYN_CAN_PROTO_MIT_DAMIAO:
+        if ((node < 1U) || (node > MDYN_CAN_STD_ID_MAX) || ((uint32_t)c->reply_id > MDYN_CAN_STD_ID_MAX) ||
+            (mdyn_mit_range_check(&c->mit_range) != MDYN_OK)) {
+            ok = 0;
+        }
+        /* Original replies carry the motor ID in one byte, Damiao replies
+         * only its low nibble. */
+        if ((proto == MDYN_CAN_PROTO_MIT) && (node > 0xFFU)) {
+            ok = 0;
+        }
+        if ((proto == MDYN_CAN_PROTO_MIT_DAMIAO) && ((node & 0x0FU) == 0U)) {
+            ok = 0;
+        }
+        break;
+    case MDYN_CAN_PROTO_ODRIVE:
+        if (node > MDYN_ODRIVE_NODE_MAX) {
+            ok = 0;
+        }
+        break;
+    case MDYN_CAN_PROTO_CIA402: {
+        const mdyn_cia402_mapping *m =
+            (c->cia402_mapping != NULL) ? c->cia402_mapping : mdyn_cia402_default_mapping();
+        if ((node < 1U) || (node > MDYN_CANOPEN_NODE_MAX) || (positive(c->rated_torque) == 0) ||
+            (mdyn_cia402_mapping_check(m) != MDYN_OK) ||
+            ((c->cia402_mode != (int8_t)MDYN_CIA402_MODE_CST) &&
+             (c->cia402_mode != (int8_t)MDYN_CIA402_MODE_PROFILE_TORQUE))) {
+            ok = 0;
+        }
+        break;
+    }
+    default: ok = 0; break;
+    }
+    return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_CONFIG;
+}
+
+/* Nm at the motor per protocol torque unit. */
+static mdyn_real torque_scale(const mdyn_can_joint_config *c)
+{
+    mdyn_real s = ONE;
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
+        s = mdyn_mul(c->rated_torque, MDYN_REAL_C(0.001));
+    }
+    return s;
+}
+
+static mdyn_real dir(const mdyn_can_joint_config *c)
+{
+    return (c->direction < 0) ? MDYN_REAL_C(-1.0) : ONE;
+}
+
+/* Stores y into *out when finite. */
+static int finish(mdyn_real y, mdyn_real *out)
+{
+    int rc = MDYN_ERR_NONFINITE_RESULT;
+    if (mdyn_isfinite(y) != 0) {
+        *out = y;
+        rc = MDYN_OK;
+    }
+    return rc;
+}
+
+int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
+{
+    mdyn_real y;
+    if ((c == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(raw) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    y = mdyn_sub(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw) / c->gear_ratio, c->zero_offset);
+    return finish(y, si);
+}
+
+int mdyn_can_joint_velocity_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
+{
+    mdyn_real y;
+    if ((c == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(raw) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    y = mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw) / c->gear_ratio;
+    return finish(y, si);
+}
+
+int mdyn_can_joint_torque_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
+{
+    mdyn_real y;
+    if ((c == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(raw) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    y = mdyn_mul(mdyn_mul(mdyn_mul(dir(c), torque_scale(c)), raw), c->gear_ratio);
+    return finish(y, si);
+}
+
+int mdyn_can_joint_position_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
+{
+    mdyn_real y;
+    if ((c == NULL) || (raw == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    y = mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio) / c->position_scale;
+    return finish(y, raw);
+}
+
+int mdyn_can_joint_velocity_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
+{
+    mdyn_real y;
+    if ((c == NULL) || (raw == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    y = mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio) / c->velocity_scale;
+    return finish(y, raw);
+}
+
+/* Joint torque -> protocol units, for a valid c and finite si. */
+static int torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
+{
+    const mdyn_real y = mdyn_mul(dir(c), si) / mdyn_mul(c->gear_ratio, torque_scale(c));
+    return finish(y, raw);
+}
+
+int mdyn_can_joint_torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
+{
+    if ((c == NULL) || (raw == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    return torque_from_si(c, si, raw);
+}
+
+int mdyn_can_joint_torque_command(const mdyn_can_joint_config *c, mdyn_real tau, mdyn_real *raw, int *clamped)
+{
+    int was = 0;
+    mdyn_real t;
+    int rc;
+    if ((c == NULL) || (raw == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(tau) == 0) {
+        return MDYN_ERR_NONFINITE_TAU;
+    }
+    t = can_clamp(tau, mdyn_neg(c->torque_limit), c->torque_limit, &was);
+    rc = torque_from_si(c, t, raw);
+    if ((rc == MDYN_OK) && (clamped != NULL)) {
+        *clamped = was;
+    }
+    return rc;
+}
+
+int mdyn_can_round_i16(mdyn_real x, int16_t *out, int *clamped)
+{
+    int was = 0;
+    int32_t v;
+    if (out == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(x) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    if (x >= MDYN_REAL_C(32767.0)) {
+        v = 32767;
+        if (x > MDYN_REAL_C(32767.0)) {
+            was = 1;
+        }
+    } else if (x <= MDYN_REAL_C(-32767.0)) {
+        v = -32767;
+        if (x < MDYN_REAL_C(-32767.0)) {
+            was = 1;
+        }
+    } else {
+        const mdyn_real r = (x >= ZERO) ? mdyn_add(x, MDYN_REAL_C(0.5)) : mdyn_sub(x, MDYN_REAL_C(0.5));
+        v = (int32_t)r;
+    }
+    *out = (int16_t)v;
+    if (clamped != NULL) {
+        *clamped = was;
+    }
+    return MDYN_OK;
+}

@@ -1,0 +1,407 @@
+/*
+ * can_mit.c - MIT mode codec: command packing with clamping, special
+ * frames, reply parsing (original and Damiao layouts), the range table.
+ */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "mdyn/mdyn_can_mit.h"
+#include "can_internal.h"
+
+/*
+ * The built-in ranges (P rad, V rad/s, T Nm, KP, KD).
+ * Source: ../shared/docs/can-facts.md section 1 (from the MIT mini-cheetah
+ * firmware defaults and the T-Motor/CubeMars and Damiao manuals); P, KP and
+ * KD agree with public host drivers of these motors (e.g.
+ * github.com/Hayabusa6863/T-motor_controller motor_config.h).
+ * - mit-original: firmware defaults P +-12.5, V +-65, KP 0..500, KD 0..5. T is
+ *   I_MAX * KT * GR of the build; +-18 Nm is the value public host drivers of
+ *   the original firmware use (e.g. github.com/ShiWarai/RobotDogAlpha
+ *   src/motor_controller/limits.hpp). Use a user entry for another build.
+ * - ak80-9: V +-50 (ak80-9-v2: +-25.64 on V2 firmware), T +-18.
+ * - ak60-6: V +-50, T +-15.   ak80-6: V +-76, T +-12.
+ * - dm4310 (Damiao DM-J4310): V +-30, T +-10.
+ */
+#define MIT_KP_MAX MDYN_REAL_C(500.0)
+#define MIT_KD_MAX MDYN_REAL_C(5.0)
+#define MIT_P_MAX MDYN_REAL_C(12.5)
+
+static const mdyn_mit_motor builtin[] = {
+    {"mit-original",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-65.0), MDYN_REAL_C(65.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+    {"ak80-9",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+    {"ak80-9-v2",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-25.64), MDYN_REAL_C(25.64), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+    {"ak60-6",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-15.0), MDYN_REAL_C(15.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+    {"ak80-6",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-76.0), MDYN_REAL_C(76.0), MDYN_REAL_C(-12.0), MDYN_REAL_C(12.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+    {"dm4310",
+     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-30.0), MDYN_REAL_C(30.0), MDYN_REAL_C(-10.0), MDYN_REAL_C(10.0),
+      MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
+};
+
+#define N_BUILTIN (sizeof(builtin) / sizeof(builtin[0]))
+/* Longest name compared; longer names never match. */
+#define NAME_MAX_LEN 64U
+
+size_t mdyn_mit_builtin_ranges(const mdyn_mit_motor **table)
+{
+    if (table != NULL) {
+        *table = builtin;
+    }
+    return N_BUILTIN;
+}
+
+/* 1 when the NUL-terminated strings a and b are equal (at most NAME_MAX_LEN). */
+static int name_equal(const char *a, const char *b)
+{
+    size_t k = 0U;
+    int equal = 0;
+    int done = 0;
+    while ((done == 0) && (k < NAME_MAX_LEN)) {
+        if (a[k] != b[k]) {
+            done = 1;
+        } else if (a[k] == '\0') {
+            equal = 1;
+            done = 1;
+        } else {
+            ++k;
+        }
+    }
+    return equal;
+}
+
+const mdyn_mit_range *mdyn_mit_find_range(const mdyn_mit_motor *user, size_t n_user, const char *name)
+{
+    const mdyn_mit_range *found = NULL;
+    size_t k;
+    if (name == NULL) {
+        return NULL;
+    }
+    if (user != NULL) {
+        for (k = 0U; (k < n_user) && (found == NULL); ++k) {
+            if ((user[k].name != NULL) && (name_equal(user[k].name, name) != 0)) {
+                found = &user[k].range;
+            }
+        }
+    }
+    for (k = 0U; (k < N_BUILTIN) && (found == NULL); ++k) {
+        if (name_equal(builtin[k].name, name) != 0) {
+            found = &builtin[k].range;
+        }
+    }
+    return found;
+}
+
+static int pair_ok(mdyn_real lo, mdyn_real hi)
+{
+    return ((mdyn_isfinite(lo) != 0) && (mdyn_isfinite(hi) != 0) && (lo < hi) &&
+            (mdyn_isfinite(mdyn_sub(hi, lo)) != 0))
+               ? 1
+               : 0;
+}
+
+int mdyn_mit_range_check(const mdyn_mit_range *r)
+{
+    int ok;
+    if (r == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    ok = pair_ok(r->p_min, r->p_max) & pair_ok(r->v_min, r->v_max) & pair_ok(r->t_min, r->t_max) &
+         pair_ok(r->kp_min, r->kp_max) & pair_ok(r->kd_min, r->kd_max);
+    return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_CONFIG;
+}
+
+/* The quantizer for checked arguments (finite x, valid range and bits). */
+static uint16_t quantize(mdyn_real x, mdyn_real min, mdyn_real max, uint32_t bits, int *was_clamped)
+{
+    const uint32_t top = (uint32_t)((1UL << bits) - 1UL);
+    const mdyn_real full = (mdyn_real)top;
+    const mdyn_real xc = can_clamp(x, min, max, was_clamped);
+    mdyn_real s;
+    uint32_t q;
+    /* The firmware's formula: (x - min) * (2^n - 1) / (max - min), truncated. */
+    s = mdyn_mul(mdyn_sub(xc, min), full) / mdyn_sub(max, min);
+    if (!(s > MDYN_REAL_C(0.0))) {
+        q = 0U;
+    } else if (s >= full) {
+        q = top;
+    } else {
+        q = (uint32_t)s;
+    }
+    return (uint16_t)q;
+}
+
+int mdyn_mit_quantize(mdyn_real x, mdyn_real min, mdyn_real max, uint32_t bits, uint16_t *u, int *clamped)
+{
+    int was_clamped = 0;
+    if (u == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if ((bits < 1U) || (bits > 16U) || (pair_ok(min, max) == 0)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if (mdyn_isfinite(x) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    *u = quantize(x, min, max, bits, &was_clamped);
+    if (clamped != NULL) {
+        *clamped = was_clamped;
+    }
+    return MDYN_OK;
+}
+
+mdyn_real mdyn_mit_dequantize(uint16_t u, mdyn_real min, mdyn_real max, uint32_t bits)
+{
+    mdyn_real x = min;
+    if ((bits >= 1U) && (bits <= 16U)) {
+        const uint32_t top = (uint32_t)((1UL << bits) - 1UL);
+        const uint32_t v = (uint32_t)u & top;
+        x = mdyn_add(mdyn_mul((mdyn_real)v, mdyn_sub(max, min)) / (mdyn_real)top, min);
+    }
+    return x;
+}
+
+/* Quantizes one field (range already checked, x finite) and records clamps. */
+static uint16_t field(mdyn_real x, mdyn_real min, mdyn_real max, uint32_t bits, uint32_t bit, uint32_t *mask)
+{
+    int clamped = 0;
+    const uint16_t u = quantize(x, min, max, bits, &clamped);
+    if (clamped != 0) {
+        *mask |= bit;
+    }
+    return u;
+}
+
+int mdyn_mit_encode_command(const mdyn_mit_range *r, uint32_t motor_id, const mdyn_mit_command *cmd,
+                            mdyn_can_frame *out, uint32_t *clamp_mask)
+{
+    uint32_t mask = 0U;
+    uint16_t p;
+    uint16_t v;
+    uint16_t kp;
+    uint16_t kd;
+    uint16_t t;
+    if ((r == NULL) || (cmd == NULL) || (out == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_mit_range_check(r) != MDYN_OK) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if (motor_id > MDYN_CAN_STD_ID_MAX) {
+        return MDYN_ERR_CAN_BAD_FRAME;
+    }
+    if ((mdyn_isfinite(cmd->p) == 0) || (mdyn_isfinite(cmd->v) == 0) || (mdyn_isfinite(cmd->kp) == 0) ||
+        (mdyn_isfinite(cmd->kd) == 0) || (mdyn_isfinite(cmd->t) == 0)) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    p = field(cmd->p, r->p_min, r->p_max, MDYN_MIT_P_BITS, MDYN_MIT_CLAMP_P, &mask);
+    v = field(cmd->v, r->v_min, r->v_max, MDYN_MIT_V_BITS, MDYN_MIT_CLAMP_V, &mask);
+    kp = field(cmd->kp, r->kp_min, r->kp_max, MDYN_MIT_KP_BITS, MDYN_MIT_CLAMP_KP, &mask);
+    kd = field(cmd->kd, r->kd_min, r->kd_max, MDYN_MIT_KD_BITS, MDYN_MIT_CLAMP_KD, &mask);
+    t = field(cmd->t, r->t_min, r->t_max, MDYN_MIT_T_BITS, MDYN_MIT_CLAMP_T, &mask);
+    can_frame_init(out, motor_id, 8U);
+    out->data[0] = (uint8_t)(p >> 8U);
+    out->data[1] = (uint8_t)(p & 0xFFU);
+    out->data[2] = (uint8_t)(v >> 4U);
+    out->data[3] = (uint8_t)(((uint32_t)v & 0xFU) << 4U) | (uint8_t)(kp >> 8U);
+    out->data[4] = (uint8_t)(kp & 0xFFU);
+    out->data[5] = (uint8_t)(kd >> 4U);
+    out->data[6] = (uint8_t)(((uint32_t)kd & 0xFU) << 4U) | (uint8_t)(t >> 8U);
+    out->data[7] = (uint8_t)(t & 0xFFU);
+    if (clamp_mask != NULL) {
+        *clamp_mask = mask;
+    }
+    return MDYN_OK;
+}
+
+/* The special kind of a non-NULL frame, 0 when it is not one. */
+static int special_kind(const mdyn_can_frame *f)
+{
+    int kind = 0;
+    if ((can_is_std_data(f) != 0) && (f->len == 8U)) {
+        uint32_t k;
+        uint32_t ff = 0U;
+        for (k = 0U; k < 7U; ++k) {
+            if (f->data[k] == 0xFFU) {
+                ++ff;
+            }
+        }
+        if ((ff == 7U) && (f->data[7] >= MDYN_MIT_SPECIAL_ENTER) && (f->data[7] <= MDYN_MIT_SPECIAL_ZERO)) {
+            kind = (int)f->data[7];
+        }
+    }
+    return kind;
+}
+
+int mdyn_mit_special_kind(const mdyn_can_frame *f)
+{
+    if (f == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    return special_kind(f);
+}
+
+int mdyn_mit_decode_command(const mdyn_mit_range *r, const mdyn_can_frame *f, mdyn_mit_command *cmd)
+{
+    uint16_t p;
+    uint16_t v;
+    uint16_t kp;
+    uint16_t kd;
+    uint16_t t;
+    if ((r == NULL) || (f == NULL) || (cmd == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_mit_range_check(r) != MDYN_OK) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if ((can_is_std_data(f) == 0) || (f->len != 8U)) {
+        return MDYN_ERR_CAN_BAD_FRAME;
+    }
+    if (special_kind(f) != 0) {
+        return MDYN_ERR_CAN_WRONG_MESSAGE;
+    }
+    p = (uint16_t)(((uint32_t)f->data[0] << 8U) | (uint32_t)f->data[1]);
+    v = (uint16_t)(((uint32_t)f->data[2] << 4U) | ((uint32_t)f->data[3] >> 4U));
+    kp = (uint16_t)((((uint32_t)f->data[3] & 0xFU) << 8U) | (uint32_t)f->data[4]);
+    kd = (uint16_t)(((uint32_t)f->data[5] << 4U) | ((uint32_t)f->data[6] >> 4U));
+    t = (uint16_t)((((uint32_t)f->data[6] & 0xFU) << 8U) | (uint32_t)f->data[7]);
+    cmd->p = mdyn_mit_dequantize(p, r->p_min, r->p_max, MDYN_MIT_P_BITS);
+    cmd->v = mdyn_mit_dequantize(v, r->v_min, r->v_max, MDYN_MIT_V_BITS);
+    cmd->kp = mdyn_mit_dequantize(kp, r->kp_min, r->kp_max, MDYN_MIT_KP_BITS);
+    cmd->kd = mdyn_mit_dequantize(kd, r->kd_min, r->kd_max, MDYN_MIT_KD_BITS);
+    cmd->t = mdyn_mit_dequantize(t, r->t_min, r->t_max, MDYN_MIT_T_BITS);
+    return MDYN_OK;
+}
+
+int mdyn_mit_encode_special(uint32_t motor_id, uint32_t kind, mdyn_can_frame *out)
+{
+    uint32_t k;
+    if (out == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if ((kind != MDYN_MIT_SPECIAL_ENTER) && (kind != MDYN_MIT_SPECIAL_EXIT) &&
+        (kind != MDYN_MIT_SPECIAL_ZERO)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if (motor_id > MDYN_CAN_STD_ID_MAX) {
+        return MDYN_ERR_CAN_BAD_FRAME;
+    }
+    can_frame_init(out, motor_id, 8U);
+    for (k = 0U; k < 7U; ++k) {
+        out->data[k] = 0xFFU;
+    }
+    out->data[7] = (uint8_t)kind;
+    return MDYN_OK;
+}
+
+int mdyn_mit_decode_reply(const mdyn_mit_range *r, uint32_t layout, const mdyn_can_frame *f,
+                          mdyn_mit_reply *out)
+{
+    mdyn_mit_reply rep;
+    if ((r == NULL) || (f == NULL) || (out == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((layout != MDYN_MIT_REPLY_ORIGINAL) && (layout != MDYN_MIT_REPLY_DAMIAO)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if (mdyn_mit_range_check(r) != MDYN_OK) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if (can_is_std_data(f) == 0) {
+        return MDYN_ERR_CAN_BAD_FRAME;
+    }
+    rep.has_voltage = 0U;
+    rep.voltage_raw = 0U;
+    rep.has_temperatures = 0U;
+    rep.temp_mos = 0U;
+    rep.temp_rotor = 0U;
+    if (layout == MDYN_MIT_REPLY_ORIGINAL) {
+        if ((f->len != 6U) && (f->len != 7U)) {
+            return MDYN_ERR_CAN_BAD_FRAME;
+        }
+        rep.motor_id = f->data[0];
+        rep.error = 0U;
+        if (f->len == 7U) {
+            rep.has_voltage = 1U;
+            rep.voltage_raw = f->data[6];
+        }
+    } else {
+        if (f->len != 8U) {
+            return MDYN_ERR_CAN_BAD_FRAME;
+        }
+        rep.motor_id = (uint8_t)(f->data[0] & 0x0FU);
+        rep.error = (uint8_t)(f->data[0] >> 4U);
+        rep.has_temperatures = 1U;
+        rep.temp_mos = f->data[6];
+        rep.temp_rotor = f->data[7];
+    }
+    rep.p_raw = (uint16_t)(((uint32_t)f->data[1] << 8U) | (uint32_t)f->data[2]);
+    rep.v_raw = (uint16_t)(((uint32_t)f->data[3] << 4U) | ((uint32_t)f->data[4] >> 4U));
+    rep.t_raw = (uint16_t)((((uint32_t)f->data[4] & 0xFU) << 8U) | (uint32_t)f->data[5]);
+    rep.p = mdyn_mit_dequantize(rep.p_raw, r->p_min, r->p_max, MDYN_MIT_P_BITS);
+    rep.v = mdyn_mit_dequantize(rep.v_raw, r->v_min, r->v_max, MDYN_MIT_V_BITS);
+    rep.t = mdyn_mit_dequantize(rep.t_raw, r->t_min, r->t_max, MDYN_MIT_T_BITS);
+    *out = rep;
+    return MDYN_OK;
+}
+
+int mdyn_mit_encode_reply(const mdyn_mit_range *r, uint32_t layout, uint32_t reply_id,
+                          const mdyn_mit_reply *in, mdyn_can_frame *out)
+{
+    uint32_t mask = 0U;
+    uint16_t p;
+    uint16_t v;
+    uint16_t t;
+    uint8_t len;
+    if ((r == NULL) || (in == NULL) || (out == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((layout != MDYN_MIT_REPLY_ORIGINAL) && (layout != MDYN_MIT_REPLY_DAMIAO)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if ((layout == MDYN_MIT_REPLY_DAMIAO) && ((in->motor_id > 15U) || (in->error > 15U))) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if (mdyn_mit_range_check(r) != MDYN_OK) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if (reply_id > MDYN_CAN_STD_ID_MAX) {
+        return MDYN_ERR_CAN_BAD_FRAME;
+    }
+    if ((mdyn_isfinite(in->p) == 0) || (mdyn_isfinite(in->v) == 0) || (mdyn_isfinite(in->t) == 0)) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    p = field(in->p, r->p_min, r->p_max, MDYN_MIT_P_BITS, MDYN_MIT_CLAMP_P, &mask);
+    v = field(in->v, r->v_min, r->v_max, MDYN_MIT_V_BITS, MDYN_MIT_CLAMP_V, &mask);
+    t = field(in->t, r->t_min, r->t_max, MDYN_MIT_T_BITS, MDYN_MIT_CLAMP_T, &mask);
+    if (layout == MDYN_MIT_REPLY_DAMIAO) {
+        len = 8U;
+    } else {
+        len = (in->has_voltage != 0U) ? 7U : 6U;
+    }
+    can_frame_init(out, reply_id, len);
+    if (layout == MDYN_MIT_REPLY_DAMIAO) {
+        out->data[0] = (uint8_t)((uint32_t)in->motor_id | ((uint32_t)in->error << 4U));
+        out->data[6] = in->temp_mos;
+        out->data[7] = in->temp_rotor;
+    } else {
+        out->data[0] = in->motor_id;
+        if (in->has_voltage != 0U) {
+            out->data[6] = in->voltage_raw;
+        }
+    }
+    out->data[1] = (uint8_t)(p >> 8U);
+    out->data[2] = (uint8_t)(p & 0xFFU);
+    out->data[3] = (uint8_t)(v >> 4U);
+    out->data[4] = (uint8_t)(((uint32_t)v & 0xFU) << 4U) | (uint8_t)(t >> 8U);
+    out->data[5] = (uint8_t)(t & 0xFFU);
+    return MDYN_OK;
+}

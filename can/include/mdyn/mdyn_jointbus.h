@@ -1,0 +1,260 @@
+/*
+ * mdyn_jointbus.h - the joint bus: a set of joints (MIT, Damiao, CiA 402,
+ * ODrive, mixed freely) on one CAN transport.
+ *
+ * - Reception: every received frame goes through mdyn_jointbus_handle_frame
+ *   (directly, or through mdyn_jointbus_poll which drains the transport).
+ *   The frame is matched to a joint STRICTLY BY ITS ARBITRATION ID (and, for
+ *   the MIT reply ID shared by several motors, by the motor-ID byte only
+ *   after the ID matched); a frame on no configured ID is counted as unknown
+ *   and never decoded, whatever its payload. A matched frame is decoded by
+ *   the protocol's codec and converted to SI by mdyn_can_joint.h; the
+ *   joint's position (rad), velocity (rad/s), torque (Nm, when the protocol
+ *   reports it), drive status and the time of the last valid frame are
+ *   kept. Every anomaly is counted (mdyn_jointbus_counters).
+ * - Freshness: a joint is fresh when its last position/velocity feedback is
+ *   at most stale_after_us old (and, for CiA 402 with heartbeat monitoring,
+ *   its last heartbeat at most heartbeat_timeout_us old and operational).
+ * - Commands: one torque command per joint (Nm at the joint), clamped to
+ *   the joint's torque limit, converted, encoded and sent; CiA 402 RPDOs are
+ *   followed by one SYNC (use_sync). Non-finite torques are never encoded.
+ * - Enable / disable sequences, driven by mdyn_jointbus_service (never
+ *   blocking) and advanced by the feedback that arrives:
+ *     MIT: enter motor mode (FC) until a reply arrives (Damiao: a reply with
+ *       state 1 = enabled); exit (FD) until a reply arrives.
+ *     ODrive: Set_Controller_Mode(torque, passthrough), Set_Input_Torque(0),
+ *       Set_Axis_Requested_State(closed loop) until a heartbeat reports
+ *       closed loop; disable: requested state idle until a heartbeat says so.
+ *     CiA 402: NMT start, then RPDOs with the controlword of
+ *       mdyn_cia402_next_controlword (target torque 0) until the statusword
+ *       says operation enabled (with fault reset on the way); disable:
+ *       shutdown (0x06) until ready to switch on / switch on disabled.
+ *   Frames are re-sent every retry_us; a sequence not finished within
+ *   sequence_timeout_us puts the joint in MDYN_JOINT_FAULT (counted).
+ *   A drive that reports a fault (CiA 402 fault state, ODrive axis error,
+ *   Damiao error code >= 8) or leaves its enabled state while enabled puts
+ *   the joint in MDYN_JOINT_FAULT (counted); enable again to recover.
+ *
+ * Storage: the bus object is the caller's (static or on a stack), sized at
+ * compile time by MDYN_JOINTBUS_MAX_JOINTS; the joint configurations are
+ * the caller's array (may be const, in flash) and must outlive the bus. No
+ * heap, no OS. Not reentrant per bus object: one thread at a time.
+ * Time: microseconds of the transport's clock (now_us), or frame timestamps.
+ */
+#ifndef MDYN_JOINTBUS_H
+#define MDYN_JOINTBUS_H
+
+#include <stdint.h>
+
+#include "mdyn/mdyn_can.h"
+#include "mdyn/mdyn_can_joint.h"
+
+#ifndef MDYN_JOINTBUS_MAX_JOINTS
+#define MDYN_JOINTBUS_MAX_JOINTS 16
+#endif
+#if (MDYN_JOINTBUS_MAX_JOINTS < 1) || (MDYN_JOINTBUS_MAX_JOINTS > 32)
+#error "MDYN_JOINTBUS_MAX_JOINTS must be between 1 and 32"
+#endif
+
+/* Joint modes (mdyn_joint_state.mode). */
+#define MDYN_JOINT_DISABLED 0u
+#define MDYN_JOINT_ENABLING 1u
+#define MDYN_JOINT_ENABLED 2u
+#define MDYN_JOINT_DISABLING 3u
+#define MDYN_JOINT_FAULT 4u
+
+/* Bits of mdyn_joint_state.have: which values have been received. */
+#define MDYN_JOINT_HAVE_POSITION 0x01u
+#define MDYN_JOINT_HAVE_VELOCITY 0x02u
+#define MDYN_JOINT_HAVE_TORQUE 0x04u
+#define MDYN_JOINT_HAVE_STATUS 0x08u
+#define MDYN_JOINT_HAVE_HEARTBEAT 0x10u
+
+/* What the bus knows about one joint. Read it; do not write it. */
+typedef struct mdyn_joint_state {
+    mdyn_real position; /* rad (joint side, offset and direction applied) */
+    mdyn_real velocity; /* rad/s */
+    mdyn_real torque;   /* Nm, when the protocol reports it (not ODrive) */
+    uint8_t have;       /* MDYN_JOINT_HAVE_* */
+    uint8_t mode;       /* MDYN_JOINT_* */
+    /* Drive state: CiA 402 power state (MDYN_CIA402_STATE_*), ODrive axis
+     * state, Damiao state nibble; 0 for MIT original. */
+    uint8_t drive_state;
+    uint8_t nmt_state;          /* CiA 402 heartbeat state (MDYN_CANOPEN_HB_*) */
+    uint32_t drive_error;       /* ODrive axis_error, Damiao error nibble, 0 otherwise */
+    uint16_t statusword;        /* CiA 402 */
+    uint16_t emcy_code;         /* CiA 402: last EMCY error code (0 = none or reset) */
+    uint8_t temperature[2];     /* Damiao: MOSFET, rotor (degrees C) */
+    uint8_t voltage_raw;        /* MIT original DLC 7: byte 6 */
+    uint64_t last_rx_us;        /* time of the last valid frame of this joint */
+    uint64_t last_feedback_us;  /* ... of the last position/velocity feedback */
+    uint64_t last_heartbeat_us; /* CiA 402 heartbeat, ODrive heartbeat */
+    uint32_t rx_count;          /* valid frames */
+    uint32_t feedback_count;    /* valid position/velocity frames */
+} mdyn_joint_state;
+
+/* Anomaly and traffic counters (wrap at 2^32). */
+typedef struct mdyn_jointbus_counters {
+    uint32_t rx_frames;          /* frames handled (including error frames) */
+    uint32_t rx_decoded;         /* frames decoded for a joint */
+    uint32_t bad_length;         /* known ID, wrong length */
+    uint32_t bad_flags;          /* known ID, wrong frame kind (EXT, RTR, FD where not expected) */
+    uint32_t bad_value;          /* known ID, impossible value (NaN float, undefined state) */
+    uint32_t unknown_id;         /* no configured joint on this ID (or motor ID) */
+    uint32_t ignored;            /* a joint's ID but no feedback (other ODrive messages, RTR requests) */
+    uint32_t error_frames;       /* MDYN_CAN_FLAG_ERR frames */
+    uint32_t bus_off;            /* ... of class bus-off */
+    uint32_t rx_overruns;        /* lost-frame reports (error frames, receive() codes) */
+    uint32_t rx_errors;          /* receive() failed otherwise */
+    uint32_t tx_frames;          /* frames sent */
+    uint32_t tx_failures;        /* send() failed */
+    uint32_t nonfinite_commands; /* torque commands refused for NaN/infinity */
+    uint32_t clamped_commands;   /* torque commands clamped (limit, range) */
+    uint32_t sequence_timeouts;  /* enable/disable sequences that timed out */
+    uint32_t drive_faults;       /* joints that went into fault */
+    uint32_t emcy;               /* CiA 402 EMCY frames */
+} mdyn_jointbus_counters;
+
+/* Per-joint bookkeeping of the sequences; internal. */
+typedef struct mdyn_jointbus_seq {
+    uint64_t start_us;       /* sequence start */
+    uint64_t sent_us;        /* last frame of the sequence sent */
+    uint32_t rx_at_send;     /* rx_count when it was sent */
+    uint16_t controlword;    /* CiA 402: last controlword sent */
+    uint8_t sent;            /* 1 once the sequence sent its first frame */
+    uint8_t new_status;      /* 1 when a status arrived since the last send */
+    mdyn_cia402_feedback fb; /* CiA 402: the last feedback fields */
+} mdyn_jointbus_seq;
+
+typedef struct mdyn_jointbus {
+    const mdyn_can_joint_config *config; /* caller's array of n joints */
+    const mdyn_can_transport *transport; /* may be NULL: decoding only */
+    int n;
+    /* Settings, set to defaults by init; may be changed afterwards. */
+    uint32_t retry_us;            /* re-send interval of the sequences, default 20000 */
+    uint32_t sequence_timeout_us; /* default 1000000 */
+    uint8_t use_sync;             /* 1 (default): SYNC after CiA 402 RPDOs */
+    mdyn_joint_state joint[MDYN_JOINTBUS_MAX_JOINTS];
+    mdyn_jointbus_counters counters;
+    mdyn_jointbus_seq seq[MDYN_JOINTBUS_MAX_JOINTS]; /* internal */
+} mdyn_jointbus;
+
+/*
+ * Initialises *bus for joints[0..n-1] over transport (NULL allowed: only
+ * handle_frame and the read functions work then). Checks each joint
+ * (mdyn_can_joint_config_check) and the IDs: no two joints receive on an
+ * ID they could not tell apart (MIT joints of one layout may share a reply
+ * ID when their motor IDs differ in the byte / nibble the layout carries),
+ * no ID is both sent and received, no two joints are commanded on one ID
+ * (except the NMT and SYNC broadcasts of CiA 402), and with a CiA 402 joint
+ * on the bus no MIT reply comes on 0x000 (NMT) or 0x080 (SYNC).
+ * MDYN_OK; MDYN_ERR_NULL; MDYN_ERR_TOO_MANY_JOINTS (n < 1 or above the
+ * maximum); MDYN_ERR_CAN_BAD_CONFIG (a joint, or two overlapping; *bus is
+ * then zeroed). O(n^2). All joints start DISABLED with nothing received.
+ */
+int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, int n,
+                       const mdyn_can_transport *transport);
+
+/*
+ * The joint a frame belongs to, by arbitration ID: its index, or
+ * MDYN_ERR_CAN_UNKNOWN_ID (also for error frames and extended IDs). Which
+ * IDs a joint owns: MIT its reply ID (with the motor ID in byte 0, or its
+ * low nibble for Damiao, when several motors share it); ODrive the 32 IDs
+ * of its node; CiA 402 its mapped TPDOs, heartbeat and EMCY. For a frame on
+ * a MIT reply ID that cannot be attributed: MDYN_ERR_CAN_BAD_FRAME (no
+ * byte 0, wrong frame kind), MDYN_ERR_CAN_BAD_VALUE (the ID has one motor
+ * and byte 0 names another). MDYN_ERR_NULL. Does not change the bus. O(n).
+ */
+int mdyn_jointbus_find(const mdyn_jointbus *bus, const mdyn_can_frame *f);
+
+/*
+ * Consumes one received frame: error frames are counted (bus-off, overruns
+ * too) and return MDYN_ERR_CAN_ERROR_FRAME / MDYN_ERR_CAN_BUS_OFF /
+ * MDYN_ERR_CAN_RX_OVERRUN; a frame on no configured ID returns
+ * MDYN_ERR_CAN_UNKNOWN_ID; a frame of a joint that fails to decode returns
+ * the codec's code (MDYN_ERR_CAN_BAD_FRAME, _BAD_VALUE, _WRONG_MESSAGE) and
+ * changes nothing but the counters; a valid frame updates the joint and
+ * returns its index (>= 0). The frame's time is f->timestamp_us, or now_us
+ * when that is 0. MDYN_ERR_NULL. O(n).
+ */
+int mdyn_jointbus_handle_frame(mdyn_jointbus *bus, const mdyn_can_frame *f, uint64_t now_us);
+
+/*
+ * Drains the transport: waits at most timeout_us for the first frame, then
+ * takes what is already queued (timeout 0) up to max_frames in all, handing
+ * each to handle_frame (whose codes are counted, not returned). Never waits
+ * longer than timeout_us in total beyond the transport's own polling time.
+ * Returns the number of frames handled (>= 0), MDYN_ERR_NULL (no bus or no
+ * transport), or a negative code of receive() other than
+ * MDYN_ERR_CAN_RX_OVERRUN (counted as rx_errors; frames handled before it
+ * are kept). O(max_frames * n).
+ */
+int mdyn_jointbus_poll(mdyn_jointbus *bus, uint32_t timeout_us, uint32_t max_frames);
+
+/*
+ * 1 when joint j is fresh at now_us (see the top of this header), 0 when
+ * stale (or never heard from); MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX. O(1).
+ */
+int mdyn_jointbus_is_fresh(const mdyn_jointbus *bus, int j, uint64_t now_us);
+
+/* Bit j set for each stale joint j (0 when bus is NULL). O(n). */
+uint32_t mdyn_jointbus_stale_mask(const mdyn_jointbus *bus, uint64_t now_us);
+
+/*
+ * Copies the joints' positions, velocities and torques (SI) into the
+ * arrays of n entries (each may be NULL). MDYN_OK; MDYN_ERR_NULL. O(n).
+ */
+int mdyn_jointbus_read(const mdyn_jointbus *bus, mdyn_real *q, mdyn_real *qd, mdyn_real *tau);
+
+/*
+ * Sends one torque command (Nm at the joint) to joint j: clamps to the
+ * torque limit (and, MIT, to the motor's T range; counted), converts,
+ * encodes (MIT: p = v = kp = kd = 0, t = torque; ODrive: Set_Input_Torque;
+ * CiA 402: RPDO with the sequence's controlword, operation enabled once
+ * enabled), sends. Does not send SYNC. MDYN_OK; MDYN_ERR_NULL;
+ * MDYN_ERR_BAD_INDEX; MDYN_ERR_NONFINITE_TAU (nothing sent, counted);
+ * the transport's code (counted as tx failure). O(1).
+ */
+int mdyn_jointbus_send_torque(mdyn_jointbus *bus, int j, mdyn_real tau);
+
+/*
+ * Sends tau[0..n-1] to all joints, then one SYNC when a CiA 402 joint is on
+ * the bus and use_sync is set. If any torque is non-finite, nothing at all
+ * is sent: MDYN_ERR_NONFINITE_TAU. A failed send does not stop the others;
+ * the first failure code is returned. MDYN_OK; MDYN_ERR_NULL. O(n).
+ */
+int mdyn_jointbus_send_torques(mdyn_jointbus *bus, const mdyn_real *tau);
+
+/*
+ * Starts the enable (or disable) sequence of joint j, or of every joint
+ * when j is -1; the frames go out in mdyn_jointbus_service. A joint already
+ * enabled (disabled) is left as is. MDYN_OK; MDYN_ERR_NULL;
+ * MDYN_ERR_BAD_INDEX. O(n).
+ */
+int mdyn_jointbus_enable(mdyn_jointbus *bus, int j, uint64_t now_us);
+int mdyn_jointbus_disable(mdyn_jointbus *bus, int j, uint64_t now_us);
+
+/*
+ * Advances the sequences at now_us: sends each sequence's next frames
+ * when it has not sent yet, when new status arrived since its last send
+ * (CiA 402) or when retry_us has passed; times sequences out. Never blocks
+ * beyond the transport's send. Returns the number of joints still enabling
+ * or disabling (>= 0), or the first transport failure (counted; the other
+ * joints are still served); MDYN_ERR_NULL. O(n).
+ */
+int mdyn_jointbus_service(mdyn_jointbus *bus, uint64_t now_us);
+
+/*
+ * MIT joints: sends the set-zero frame (FE) to joint j. MDYN_OK;
+ * MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX; MDYN_ERR_BAD_ARG (not an MIT joint);
+ * the transport's code. O(1).
+ */
+int mdyn_jointbus_set_zero(mdyn_jointbus *bus, int j);
+
+/*
+ * ODrive joints: sends a Get_Encoder_Estimates request (RTR) to joint j.
+ * Same codes as mdyn_jointbus_set_zero (MDYN_ERR_BAD_ARG: not ODrive). O(1).
+ */
+int mdyn_jointbus_request_feedback(mdyn_jointbus *bus, int j);
+
+#endif /* MDYN_JOINTBUS_H */

@@ -1,0 +1,1129 @@
+/*
+ * jointbus.c - the joint bus: ID ownership and checks, reception and
+ * decoding into SI joint state, freshness, torque commands, the enable and
+ * disable sequences, anomaly counters.
+ */
+#include <stddef.h>
+#include <stdint.h>
+
+#include "mdyn/mdyn_jointbus.h"
+#include "can_internal.h"
+
+/* ---------------------------------------------------------------- IDs -- */
+
+/* How a joint uses a range of IDs. */
+#define USE_RX 1U
+#define USE_TX 2U
+#define USE_BROADCAST 3U /* CiA 402 NMT / SYNC, shared by every CiA 402 joint */
+/* Discriminators of MIT reply IDs: family in bits 8.., value in bits 0..7. */
+#define DISC_NONE 0U
+#define DISC_MIT_ORIGINAL 0x100U
+#define DISC_MIT_DAMIAO 0x200U
+#define MAX_USES 8U
+
+typedef struct id_use {
+    uint32_t lo;
+    uint32_t hi;
+    uint32_t kind;
+    uint32_t disc;
+} id_use;
+
+static int is_mit(const mdyn_can_joint_config *c)
+{
+    return (((uint32_t)c->protocol == MDYN_CAN_PROTO_MIT) ||
+            ((uint32_t)c->protocol == MDYN_CAN_PROTO_MIT_DAMIAO))
+               ? 1
+               : 0;
+}
+
+static const mdyn_cia402_mapping *mapping_of(const mdyn_can_joint_config *c)
+{
+    return (c->cia402_mapping != NULL) ? c->cia402_mapping : mdyn_cia402_default_mapping();
+}
+
+static void add_use(id_use *u, uint32_t *n, uint32_t lo, uint32_t hi, uint32_t kind, uint32_t disc)
+{
+    if (*n < MAX_USES) {
+        u[*n].lo = lo;
+        u[*n].hi = hi;
+        u[*n].kind = kind;
+        u[*n].disc = disc;
+        ++*n;
+    }
+}
+
+/* The IDs joint c sends and receives on. */
+static uint32_t joint_uses(const mdyn_can_joint_config *c, id_use *u)
+{
+    uint32_t n = 0U;
+    const uint32_t node = (uint32_t)c->node_id;
+    switch ((uint32_t)c->protocol) {
+    case MDYN_CAN_PROTO_MIT:
+        add_use(u, &n, c->reply_id, c->reply_id, USE_RX, DISC_MIT_ORIGINAL | (node & 0xFFU));
+        add_use(u, &n, node, node, USE_TX, DISC_NONE);
+        break;
+    case MDYN_CAN_PROTO_MIT_DAMIAO:
+        add_use(u, &n, c->reply_id, c->reply_id, USE_RX, DISC_MIT_DAMIAO | (node & 0x0FU));
+        add_use(u, &n, node, node, USE_TX, DISC_NONE);
+        break;
+    case MDYN_CAN_PROTO_ODRIVE:
+        /* The node's whole block: commands out, feedback in. */
+        add_use(u, &n, node << 5U, (node << 5U) | 0x1FU, USE_RX, DISC_NONE);
+        break;
+    default: {
+        /* CiA 402 */
+        const mdyn_cia402_mapping *m = mapping_of(c);
+        uint32_t k;
+        for (k = 0U; k < MDYN_CIA402_N_TPDO; ++k) {
+            if (m->tpdo[k].n_entries != 0U) {
+                const uint32_t id = (uint32_t)m->tpdo[k].cob_base + node;
+                add_use(u, &n, id, id, USE_RX, DISC_NONE);
+            }
+        }
+        add_use(u, &n, MDYN_CANOPEN_COB_HEARTBEAT + node, MDYN_CANOPEN_COB_HEARTBEAT + node, USE_RX,
+                DISC_NONE);
+        add_use(u, &n, MDYN_CANOPEN_COB_EMCY + node, MDYN_CANOPEN_COB_EMCY + node, USE_RX, DISC_NONE);
+        add_use(u, &n, (uint32_t)m->rpdo.cob_base + node, (uint32_t)m->rpdo.cob_base + node, USE_TX,
+                DISC_NONE);
+        add_use(u, &n, MDYN_CANOPEN_COB_NMT, MDYN_CANOPEN_COB_NMT, USE_BROADCAST, DISC_NONE);
+        add_use(u, &n, MDYN_CANOPEN_COB_SYNC, MDYN_CANOPEN_COB_SYNC, USE_BROADCAST, DISC_NONE);
+        break;
+    }
+    }
+    return n;
+}
+
+/* 1 when two uses of different joints conflict. */
+static int uses_conflict(const id_use *a, const id_use *b)
+{
+    int conflict = 0;
+    if ((a->lo <= b->hi) && (b->lo <= a->hi)) {
+        conflict = 1;
+        if ((a->kind == USE_BROADCAST) && (b->kind == USE_BROADCAST)) {
+            conflict = 0;
+        }
+        if ((a->kind == USE_RX) && (b->kind == USE_RX) && (a->disc != DISC_NONE) &&
+            ((a->disc >> 8U) == (b->disc >> 8U)) && (a->disc != b->disc)) {
+            conflict = 0; /* same MIT layout, distinct motor IDs */
+        }
+    }
+    return conflict;
+}
+
+static int check_ids(const mdyn_can_joint_config *joints, int n)
+{
+    int ok = 1;
+    int i;
+    int any_cia = 0;
+    for (i = 0; i < n; ++i) {
+        if ((uint32_t)joints[i].protocol == MDYN_CAN_PROTO_CIA402) {
+            any_cia = 1;
+        }
+    }
+    for (i = 0; (i < n) && (ok != 0); ++i) {
+        id_use ua[MAX_USES];
+        const uint32_t na = joint_uses(&joints[i], ua);
+        int j;
+        if ((any_cia != 0) && (is_mit(&joints[i]) != 0) &&
+            (((uint32_t)joints[i].reply_id == MDYN_CANOPEN_COB_NMT) ||
+             ((uint32_t)joints[i].reply_id == MDYN_CANOPEN_COB_SYNC))) {
+            ok = 0;
+        }
+        for (j = i + 1; (j < n) && (ok != 0); ++j) {
+            id_use ub[MAX_USES];
+            const uint32_t nb = joint_uses(&joints[j], ub);
+            uint32_t a;
+            uint32_t b;
+            for (a = 0U; a < na; ++a) {
+                for (b = 0U; b < nb; ++b) {
+                    if (uses_conflict(&ua[a], &ub[b]) != 0) {
+                        ok = 0;
+                    }
+                }
+            }
+        }
+    }
+    return ok;
+}
+
+int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, int n,
+                       const mdyn_can_transport *transport)
+{
+    static const mdyn_jointbus zero = {0};
+    int i;
+    int rc = MDYN_OK;
+    if ((bus == NULL) || (joints == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((n < 1) || (n > MDYN_JOINTBUS_MAX_JOINTS)) {
+        return MDYN_ERR_TOO_MANY_JOINTS;
+    }
+    *bus = zero;
+    for (i = 0; (i < n) && (rc == MDYN_OK); ++i) {
+        rc = mdyn_can_joint_config_check(&joints[i]);
+    }
+    if ((rc == MDYN_OK) && (check_ids(joints, n) == 0)) {
+        rc = MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if (rc == MDYN_OK) {
+        bus->config = joints;
+        bus->transport = transport;
+        bus->n = n;
+        bus->retry_us = 20000U;
+        bus->sequence_timeout_us = 1000000U;
+        bus->use_sync = 1U;
+        for (i = 0; i < n; ++i) {
+            bus->joint[i].mode = (uint8_t)MDYN_JOINT_DISABLED;
+            bus->joint[i].nmt_state = (uint8_t)MDYN_CANOPEN_HB_BOOTUP;
+        }
+    }
+    return rc;
+}
+
+/* MIT joints listening on f's ID: the one named by byte 0, or a code. */
+/* 1 when byte 0 of reply f names MIT joint c's motor. */
+static int mit_motor_matches(const mdyn_can_joint_config *c, const mdyn_can_frame *f)
+{
+    int match = 0;
+    const uint32_t node = (uint32_t)c->node_id;
+    const uint32_t b0 = (uint32_t)f->data[0];
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_MIT) {
+        if (b0 == node) {
+            match = 1;
+        }
+    } else if ((b0 & 0x0FU) == (node & 0x0FU)) {
+        match = 1;
+    } else {
+        /* another motor */
+    }
+    return match;
+}
+
+static int find_mit(const mdyn_jointbus *bus, const mdyn_can_frame *f, int *candidates)
+{
+    int i;
+    int found = MDYN_ERR_CAN_UNKNOWN_ID;
+    int readable = 0;
+    *candidates = 0;
+    if ((can_is_std_data(f) != 0) && (f->len >= 1U)) {
+        readable = 1;
+    }
+    for (i = 0; i < bus->n; ++i) {
+        const mdyn_can_joint_config *c = &bus->config[i];
+        if ((is_mit(c) != 0) && ((uint32_t)c->reply_id == f->id)) {
+            ++*candidates;
+            if ((readable != 0) && (mit_motor_matches(c, f) != 0)) {
+                found = i;
+            }
+        }
+    }
+    if ((found < 0) && (*candidates > 0)) {
+        if (readable == 0) {
+            found = MDYN_ERR_CAN_BAD_FRAME;
+        } else if (*candidates == 1) {
+            found = MDYN_ERR_CAN_BAD_VALUE; /* a dedicated reply ID naming another motor */
+        } else {
+            found = MDYN_ERR_CAN_UNKNOWN_ID;
+        }
+    }
+    return found;
+}
+
+/* 1 when the standard ID id belongs to CiA 402 / ODrive joint c. */
+static int owns_id(const mdyn_can_joint_config *c, uint32_t id)
+{
+    int owns = 0;
+    const uint32_t node = (uint32_t)c->node_id;
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+        if ((id >> 5U) == node) {
+            owns = 1;
+        }
+    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
+        const mdyn_cia402_mapping *m = mapping_of(c);
+        uint32_t k;
+        if ((id == (MDYN_CANOPEN_COB_HEARTBEAT + node)) || (id == (MDYN_CANOPEN_COB_EMCY + node))) {
+            owns = 1;
+        }
+        for (k = 0U; k < MDYN_CIA402_N_TPDO; ++k) {
+            if ((m->tpdo[k].n_entries != 0U) && (id == ((uint32_t)m->tpdo[k].cob_base + node))) {
+                owns = 1;
+            }
+        }
+    } else {
+        /* MIT: find_mit */
+    }
+    return owns;
+}
+
+/* mdyn_jointbus_find for non-NULL arguments. */
+static int find_joint(const mdyn_jointbus *bus, const mdyn_can_frame *f)
+{
+    int found = MDYN_ERR_CAN_UNKNOWN_ID;
+    int candidates = 0;
+    if ((((uint32_t)f->flags & (MDYN_CAN_FLAG_ERR | MDYN_CAN_FLAG_EXT)) == 0U) &&
+        (f->id <= MDYN_CAN_STD_ID_MAX)) {
+        int i;
+        found = find_mit(bus, f, &candidates);
+        for (i = 0; (i < bus->n) && (candidates == 0) && (found < 0); ++i) {
+            if (owns_id(&bus->config[i], f->id) != 0) {
+                found = i;
+            }
+        }
+    }
+    return found;
+}
+
+int mdyn_jointbus_find(const mdyn_jointbus *bus, const mdyn_can_frame *f)
+{
+    if ((bus == NULL) || (f == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    return find_joint(bus, f);
+}
+
+/* ---------------------------------------------------------- reception -- */
+
+static void set_fault(mdyn_jointbus *bus, int j)
+{
+    if (bus->joint[j].mode != (uint8_t)MDYN_JOINT_FAULT) {
+        bus->joint[j].mode = (uint8_t)MDYN_JOINT_FAULT;
+        ++bus->counters.drive_faults;
+    }
+}
+
+/* Stores converted position / velocity / torque; MDYN_OK or a code. */
+static int store_feedback(mdyn_jointbus *bus, int j, const mdyn_real *raw_p, const mdyn_real *raw_v,
+                          const mdyn_real *raw_t, uint64_t t)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    mdyn_joint_state *s = &bus->joint[j];
+    mdyn_real p = s->position;
+    mdyn_real v = s->velocity;
+    mdyn_real tq = s->torque;
+    int rc = MDYN_OK;
+    if (raw_p != NULL) {
+        rc = mdyn_can_joint_position_to_si(c, *raw_p, &p);
+    }
+    if ((rc == MDYN_OK) && (raw_v != NULL)) {
+        rc = mdyn_can_joint_velocity_to_si(c, *raw_v, &v);
+    }
+    if ((rc == MDYN_OK) && (raw_t != NULL)) {
+        rc = mdyn_can_joint_torque_to_si(c, *raw_t, &tq);
+    }
+    if (rc != MDYN_OK) {
+        rc = MDYN_ERR_CAN_BAD_VALUE;
+    } else {
+        if (raw_p != NULL) {
+            s->position = p;
+            s->have |= (uint8_t)MDYN_JOINT_HAVE_POSITION;
+        }
+        if (raw_v != NULL) {
+            s->velocity = v;
+            s->have |= (uint8_t)MDYN_JOINT_HAVE_VELOCITY;
+        }
+        if (raw_t != NULL) {
+            s->torque = tq;
+            s->have |= (uint8_t)MDYN_JOINT_HAVE_TORQUE;
+        }
+        if ((raw_p != NULL) || (raw_v != NULL)) {
+            s->last_feedback_us = t;
+            ++s->feedback_count;
+        }
+    }
+    return rc;
+}
+
+/* 1 when a sequence frame went out no later than t. */
+static int answered(const mdyn_jointbus *bus, int j, uint64_t t)
+{
+    return ((bus->seq[j].sent != 0U) && (t >= bus->seq[j].sent_us)) ? 1 : 0;
+}
+
+/* 1 for a Damiao error code, or a Damiao motor that left its enabled state. */
+static int mit_fault(int damiao, uint32_t error, uint32_t mode)
+{
+    return ((damiao != 0) && ((error >= 2U) || ((mode == MDYN_JOINT_ENABLED) && (error != 1U)))) ? 1 : 0;
+}
+
+/* The mode change a MIT reply causes. error: Damiao state nibble. */
+static void mit_transition(mdyn_jointbus *bus, int j, int damiao, uint32_t error, uint64_t t)
+{
+    mdyn_joint_state *s = &bus->joint[j];
+    const uint32_t mode = (uint32_t)s->mode;
+    if (mit_fault(damiao, error, mode) != 0) {
+        set_fault(bus, j);
+    } else if ((mode == MDYN_JOINT_ENABLING) && (answered(bus, j, t) != 0)) {
+        if ((damiao == 0) || (error == 1U)) {
+            s->mode = (uint8_t)MDYN_JOINT_ENABLED;
+        }
+    } else if ((mode == MDYN_JOINT_DISABLING) && (answered(bus, j, t) != 0)) {
+        if ((damiao == 0) || (error == 0U)) {
+            s->mode = (uint8_t)MDYN_JOINT_DISABLED;
+        }
+    } else {
+        /* no transition */
+    }
+}
+
+static int rx_mit(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uint64_t t)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    mdyn_joint_state *s = &bus->joint[j];
+    int damiao = 0;
+    uint32_t layout = MDYN_MIT_REPLY_ORIGINAL;
+    mdyn_mit_reply r;
+    int rc;
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_MIT_DAMIAO) {
+        damiao = 1;
+        layout = MDYN_MIT_REPLY_DAMIAO;
+    }
+    rc = mdyn_mit_decode_reply(&c->mit_range, layout, f, &r);
+    if (rc == MDYN_OK) {
+        rc = store_feedback(bus, j, &r.p, &r.v, &r.t, t);
+    }
+    if (rc == MDYN_OK) {
+        if (damiao != 0) {
+            s->drive_state = r.error;
+            s->drive_error = (r.error >= 2U) ? (uint32_t)r.error : 0U;
+            s->temperature[0] = r.temp_mos;
+            s->temperature[1] = r.temp_rotor;
+            s->have |= (uint8_t)MDYN_JOINT_HAVE_STATUS;
+        } else if (r.has_voltage != 0U) {
+            s->voltage_raw = r.voltage_raw;
+        } else {
+            /* no status in the original 6-byte reply */
+        }
+        mit_transition(bus, j, damiao, (uint32_t)r.error, t);
+    }
+    return rc;
+}
+
+/* 1 for an axis error while enabling or enabled, or an axis that left
+ * closed loop while enabled. */
+static int odrive_fault(const mdyn_odrive_heartbeat *hb, uint32_t mode)
+{
+    return ((((hb->axis_error != 0U) && ((mode == MDYN_JOINT_ENABLING) || (mode == MDYN_JOINT_ENABLED)))) ||
+            ((mode == MDYN_JOINT_ENABLED) && ((uint32_t)hb->axis_state != MDYN_ODRIVE_STATE_CLOSED_LOOP)))
+               ? 1
+               : 0;
+}
+
+/* The mode change an ODrive heartbeat causes. */
+static void odrive_transition(mdyn_jointbus *bus, int j, const mdyn_odrive_heartbeat *hb, uint64_t t)
+{
+    mdyn_joint_state *s = &bus->joint[j];
+    const uint32_t mode = (uint32_t)s->mode;
+    const uint32_t state = (uint32_t)hb->axis_state;
+    if (odrive_fault(hb, mode) != 0) {
+        set_fault(bus, j);
+    } else if ((mode == MDYN_JOINT_ENABLING) && (answered(bus, j, t) != 0) &&
+               (state == MDYN_ODRIVE_STATE_CLOSED_LOOP)) {
+        s->mode = (uint8_t)MDYN_JOINT_ENABLED;
+    } else if ((mode == MDYN_JOINT_DISABLING) && (answered(bus, j, t) != 0) &&
+               (state == MDYN_ODRIVE_STATE_IDLE)) {
+        s->mode = (uint8_t)MDYN_JOINT_DISABLED;
+    } else {
+        /* no transition */
+    }
+}
+
+static int rx_odrive(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uint64_t t)
+{
+    mdyn_joint_state *s = &bus->joint[j];
+    const uint32_t cmd = f->id & 0x1FU;
+    int rc;
+    if (cmd == MDYN_ODRIVE_CMD_HEARTBEAT) {
+        mdyn_odrive_heartbeat hb;
+        rc = mdyn_odrive_decode_heartbeat(f, &hb);
+        if (rc == MDYN_OK) {
+            s->drive_error = hb.axis_error;
+            s->drive_state = hb.axis_state;
+            s->last_heartbeat_us = t;
+            s->have |= (uint8_t)(MDYN_JOINT_HAVE_STATUS | MDYN_JOINT_HAVE_HEARTBEAT);
+            odrive_transition(bus, j, &hb, t);
+        }
+    } else if ((cmd == MDYN_ODRIVE_CMD_GET_ENCODER_ESTIMATES) && (mdyn_odrive_is_encoder_request(f) == 0)) {
+        mdyn_real p = MDYN_REAL_C(0.0);
+        mdyn_real v = MDYN_REAL_C(0.0);
+        rc = mdyn_odrive_decode_encoder_estimates(f, &p, &v);
+        if (rc == MDYN_OK) {
+            rc = store_feedback(bus, j, &p, &v, NULL, t);
+        }
+    } else {
+        /* another message of this node (a command, a request, a reply not
+         * used here) */
+        rc = MDYN_ERR_CAN_WRONG_MESSAGE;
+    }
+    return rc;
+}
+
+/* The mode change a CiA 402 statusword causes. */
+static void cia402_transition(mdyn_jointbus *bus, int j, uint32_t state, uint64_t t)
+{
+    mdyn_joint_state *s = &bus->joint[j];
+    const uint32_t mode = (uint32_t)s->mode;
+    int off = 0;
+    if ((state == MDYN_CIA402_STATE_READY_TO_SWITCH_ON) || (state == MDYN_CIA402_STATE_SWITCH_ON_DISABLED) ||
+        (state == MDYN_CIA402_STATE_NOT_READY)) {
+        off = 1;
+    }
+    if (mode == MDYN_JOINT_ENABLING) {
+        /* a fault on the way is reset by the sequence */
+        if (state == MDYN_CIA402_STATE_OPERATION_ENABLED) {
+            s->mode = (uint8_t)MDYN_JOINT_ENABLED;
+        }
+    } else if (mode == MDYN_JOINT_DISABLING) {
+        if ((off != 0) && (answered(bus, j, t) != 0)) {
+            s->mode = (uint8_t)MDYN_JOINT_DISABLED;
+        }
+    } else if (mode == MDYN_JOINT_ENABLED) {
+        if (state != MDYN_CIA402_STATE_OPERATION_ENABLED) {
+            set_fault(bus, j);
+        }
+    } else {
+        /* disabled or fault: no transition */
+    }
+}
+
+static int rx_cia402_pdo(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uint64_t t)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    mdyn_joint_state *s = &bus->joint[j];
+    mdyn_cia402_feedback fb = bus->seq[j].fb;
+    int rc = mdyn_cia402_decode_tpdo(mapping_of(c), (uint32_t)c->node_id, f, &fb);
+    if (rc >= 0) {
+        mdyn_real p = (mdyn_real)fb.position;
+        mdyn_real v = (mdyn_real)fb.velocity;
+        mdyn_real tq = (mdyn_real)fb.torque;
+        const uint32_t have = (uint32_t)fb.have;
+        rc = store_feedback(bus, j, ((have & MDYN_CIA402_HAVE_POSITION) != 0U) ? &p : NULL,
+                            ((have & MDYN_CIA402_HAVE_VELOCITY) != 0U) ? &v : NULL,
+                            ((have & MDYN_CIA402_HAVE_TORQUE) != 0U) ? &tq : NULL, t);
+        if (rc == MDYN_OK) {
+            bus->seq[j].fb = fb;
+            if ((have & MDYN_CIA402_HAVE_STATUSWORD) != 0U) {
+                const uint32_t state = mdyn_cia402_state(fb.statusword);
+                s->statusword = fb.statusword;
+                s->drive_state = (uint8_t)state;
+                s->have |= (uint8_t)MDYN_JOINT_HAVE_STATUS;
+                bus->seq[j].new_status = 1U;
+                cia402_transition(bus, j, state, t);
+            }
+        }
+    }
+    return rc;
+}
+
+static int rx_cia402(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uint64_t t)
+{
+    const uint32_t node = (uint32_t)bus->config[j].node_id;
+    mdyn_joint_state *s = &bus->joint[j];
+    int rc;
+    if (f->id == (MDYN_CANOPEN_COB_HEARTBEAT + node)) {
+        uint32_t hb_node = 0U;
+        uint32_t state = 0U;
+        rc = mdyn_canopen_decode_heartbeat(f, &hb_node, &state);
+        if (rc == MDYN_OK) {
+            s->nmt_state = (uint8_t)state;
+            s->last_heartbeat_us = t;
+            s->have |= (uint8_t)MDYN_JOINT_HAVE_HEARTBEAT;
+        }
+    } else if (f->id == (MDYN_CANOPEN_COB_EMCY + node)) {
+        uint32_t e_node = 0U;
+        uint16_t code = 0U;
+        uint8_t reg = 0U;
+        rc = mdyn_canopen_decode_emcy(f, &e_node, &code, &reg);
+        if (rc == MDYN_OK) {
+            s->emcy_code = code;
+            ++bus->counters.emcy;
+        }
+    } else {
+        rc = rx_cia402_pdo(bus, j, f, t);
+    }
+    return rc;
+}
+
+/* Counts a decode failure of a frame of a known joint. */
+static void count_failure(mdyn_jointbus *bus, const mdyn_can_frame *f, int rc)
+{
+    if (rc == MDYN_ERR_CAN_BAD_FRAME) {
+        if (((uint32_t)f->flags & (MDYN_CAN_FLAG_RTR | MDYN_CAN_FLAG_FD)) != 0U) {
+            ++bus->counters.bad_flags;
+        } else {
+            ++bus->counters.bad_length;
+        }
+    } else if (rc == MDYN_ERR_CAN_WRONG_MESSAGE) {
+        ++bus->counters.ignored;
+    } else if (rc == MDYN_ERR_CAN_UNKNOWN_ID) {
+        ++bus->counters.unknown_id;
+    } else {
+        ++bus->counters.bad_value;
+    }
+}
+
+static int error_frame(mdyn_jointbus *bus, const mdyn_can_frame *f)
+{
+    int rc = MDYN_ERR_CAN_ERROR_FRAME;
+    ++bus->counters.error_frames;
+    if ((f->id & MDYN_CAN_ERR_BUSOFF) != 0U) {
+        ++bus->counters.bus_off;
+        rc = MDYN_ERR_CAN_BUS_OFF;
+    }
+    if (((f->id & MDYN_CAN_ERR_CRTL) != 0U) && (f->len >= 2U) &&
+        (((uint32_t)f->data[1] & MDYN_CAN_ERR_CRTL_RX_OVERFLOW) != 0U)) {
+        ++bus->counters.rx_overruns;
+        if (rc == MDYN_ERR_CAN_ERROR_FRAME) {
+            rc = MDYN_ERR_CAN_RX_OVERRUN;
+        }
+    }
+    return rc;
+}
+
+/* mdyn_jointbus_handle_frame for non-NULL arguments. */
+static int handle_frame(mdyn_jointbus *bus, const mdyn_can_frame *f, uint64_t now_us)
+{
+    int rc;
+    int j;
+    uint64_t t;
+    ++bus->counters.rx_frames;
+    if (((uint32_t)f->flags & MDYN_CAN_FLAG_ERR) != 0U) {
+        return error_frame(bus, f);
+    }
+    t = (f->timestamp_us != 0U) ? f->timestamp_us : now_us;
+    j = find_joint(bus, f);
+    if (j < 0) {
+        rc = j;
+    } else {
+        const uint32_t proto = (uint32_t)bus->config[j].protocol;
+        if (is_mit(&bus->config[j]) != 0) {
+            rc = rx_mit(bus, j, f, t);
+        } else if (proto == MDYN_CAN_PROTO_ODRIVE) {
+            rc = rx_odrive(bus, j, f, t);
+        } else {
+            rc = rx_cia402(bus, j, f, t);
+        }
+        if (rc >= 0) {
+            mdyn_joint_state *s = &bus->joint[j];
+            s->last_rx_us = t;
+            ++s->rx_count;
+            ++bus->counters.rx_decoded;
+            rc = j;
+        }
+    }
+    if (rc < 0) {
+        count_failure(bus, f, rc);
+    }
+    return rc;
+}
+
+int mdyn_jointbus_handle_frame(mdyn_jointbus *bus, const mdyn_can_frame *f, uint64_t now_us)
+{
+    if ((bus == NULL) || (f == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    return handle_frame(bus, f, now_us);
+}
+
+int mdyn_jointbus_poll(mdyn_jointbus *bus, uint32_t timeout_us, uint32_t max_frames)
+{
+    const mdyn_can_transport *tr;
+    uint32_t k;
+    int handled = 0;
+    int rc = MDYN_OK;
+    int done = 0;
+    if ((bus == NULL) || (bus->transport == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    tr = bus->transport;
+    if ((tr->receive == NULL) || (tr->now_us == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    for (k = 0U; (k < max_frames) && (done == 0); ++k) {
+        mdyn_can_frame f;
+        const int got = tr->receive(tr->ctx, &f, (k == 0U) ? timeout_us : 0U);
+        if (got == 1) {
+            (void)handle_frame(bus, &f, tr->now_us(tr->ctx));
+            ++handled;
+        } else if (got == 0) {
+            done = 1;
+        } else if (got == MDYN_ERR_CAN_RX_OVERRUN) {
+            ++bus->counters.rx_overruns;
+        } else {
+            ++bus->counters.rx_errors;
+            rc = (got < 0) ? got : MDYN_ERR_CAN_BAD_FRAME;
+            done = 1;
+        }
+    }
+    return (rc == MDYN_OK) ? handled : rc;
+}
+
+/* ---------------------------------------------------------- freshness -- */
+
+static uint64_t age(uint64_t now, uint64_t then)
+{
+    uint64_t a = 0U;
+    if (now >= then) {
+        a = now - then;
+    }
+    return a;
+}
+
+/* Freshness of a valid joint index. */
+static int fresh(const mdyn_jointbus *bus, int j, uint64_t now_us)
+{
+    const mdyn_joint_state *s = &bus->joint[j];
+    const mdyn_can_joint_config *c = &bus->config[j];
+    int is = 0;
+    if ((s->feedback_count != 0U) && (age(now_us, s->last_feedback_us) <= (uint64_t)c->stale_after_us)) {
+        is = 1;
+    }
+    if ((is != 0) && ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) && (c->heartbeat_timeout_us != 0U)) {
+        if ((((uint32_t)s->have & MDYN_JOINT_HAVE_HEARTBEAT) == 0U) ||
+            (age(now_us, s->last_heartbeat_us) > (uint64_t)c->heartbeat_timeout_us) ||
+            ((uint32_t)s->nmt_state != MDYN_CANOPEN_HB_OPERATIONAL)) {
+            is = 0;
+        }
+    }
+    return is;
+}
+
+int mdyn_jointbus_is_fresh(const mdyn_jointbus *bus, int j, uint64_t now_us)
+{
+    if ((bus == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((j < 0) || (j >= bus->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    return fresh(bus, j, now_us);
+}
+
+uint32_t mdyn_jointbus_stale_mask(const mdyn_jointbus *bus, uint64_t now_us)
+{
+    uint32_t mask = 0U;
+    if ((bus != NULL) && (bus->config != NULL)) {
+        int j;
+        for (j = 0; j < bus->n; ++j) {
+            if (fresh(bus, j, now_us) == 0) {
+                mask |= ((uint32_t)1U << (uint32_t)j);
+            }
+        }
+    }
+    return mask;
+}
+
+int mdyn_jointbus_read(const mdyn_jointbus *bus, mdyn_real *q, mdyn_real *qd, mdyn_real *tau)
+{
+    int j;
+    if (bus == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        if (q != NULL) {
+            q[j] = bus->joint[j].position;
+        }
+        if (qd != NULL) {
+            qd[j] = bus->joint[j].velocity;
+        }
+        if (tau != NULL) {
+            tau[j] = bus->joint[j].torque;
+        }
+    }
+    return MDYN_OK;
+}
+
+/* ----------------------------------------------------------- commands -- */
+
+static int tx(mdyn_jointbus *bus, const mdyn_can_frame *f)
+{
+    const mdyn_can_transport *tr = bus->transport;
+    int rc = MDYN_ERR_NULL;
+    if ((tr != NULL) && (tr->send != NULL)) {
+        rc = tr->send(tr->ctx, f);
+        if (rc == MDYN_OK) {
+            ++bus->counters.tx_frames;
+        } else {
+            ++bus->counters.tx_failures;
+            if (rc > 0) {
+                rc = MDYN_ERR_CAN_OS;
+            }
+        }
+    }
+    return rc;
+}
+
+/* Keeps the first failure. */
+static int first_error(int acc, int rc)
+{
+    return ((acc == MDYN_OK) && (rc != MDYN_OK)) ? rc : acc;
+}
+
+static int rpdo(mdyn_jointbus *bus, int j, uint16_t cw, int16_t torque)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    mdyn_cia402_command cmd;
+    mdyn_can_frame f;
+    int rc;
+    cmd.controlword = cw;
+    cmd.target_torque = torque;
+    cmd.mode = c->cia402_mode;
+    rc = mdyn_cia402_encode_rpdo(mapping_of(c), (uint32_t)c->node_id, &cmd, &f);
+    if (rc == MDYN_OK) {
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+/* Encodes joint j's torque command raw (protocol units, within the joint's
+ * limit) into *f; sets *clamped when a protocol range clamped it. */
+static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, mdyn_can_frame *f, int *clamped)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    const uint32_t node = (uint32_t)c->node_id;
+    int rc;
+    if (is_mit(c) != 0) {
+        mdyn_mit_command cmd;
+        uint32_t mask = 0U;
+        cmd.p = MDYN_REAL_C(0.0);
+        cmd.v = MDYN_REAL_C(0.0);
+        cmd.kp = MDYN_REAL_C(0.0);
+        cmd.kd = MDYN_REAL_C(0.0);
+        cmd.t = raw;
+        rc = mdyn_mit_encode_command(&c->mit_range, node, &cmd, f, &mask);
+        if ((mask & MDYN_MIT_CLAMP_T) != 0U) {
+            *clamped = 1;
+        }
+    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+        rc = mdyn_odrive_encode_set_input_torque(node, raw, f);
+    } else {
+        int16_t permille = 0;
+        int sat = 0;
+        rc = mdyn_can_round_i16(raw, &permille, &sat);
+        if (sat != 0) {
+            *clamped = 1;
+        }
+        if (rc == MDYN_OK) {
+            mdyn_cia402_command cmd;
+            cmd.controlword = bus->seq[j].controlword;
+            if (bus->joint[j].mode == (uint8_t)MDYN_JOINT_ENABLED) {
+                cmd.controlword = (uint16_t)MDYN_CIA402_CW_ENABLE_OPERATION;
+            }
+            cmd.target_torque = permille;
+            cmd.mode = c->cia402_mode;
+            rc = mdyn_cia402_encode_rpdo(mapping_of(c), node, &cmd, f);
+        }
+    }
+    return rc;
+}
+
+/* mdyn_jointbus_send_torque for a valid bus and index. */
+static int send_torque(mdyn_jointbus *bus, int j, mdyn_real tau)
+{
+    mdyn_real raw = MDYN_REAL_C(0.0);
+    int clamped = 0;
+    mdyn_can_frame f;
+    int rc = mdyn_can_joint_torque_command(&bus->config[j], tau, &raw, &clamped);
+    if (rc == MDYN_ERR_NONFINITE_TAU) {
+        ++bus->counters.nonfinite_commands;
+    } else {
+        if (rc == MDYN_OK) {
+            rc = encode_torque(bus, j, raw, &f, &clamped);
+        }
+        if (rc == MDYN_OK) {
+            rc = tx(bus, &f);
+        }
+        if (clamped != 0) {
+            ++bus->counters.clamped_commands;
+        }
+    }
+    return rc;
+}
+
+int mdyn_jointbus_send_torque(mdyn_jointbus *bus, int j, mdyn_real tau)
+{
+    if ((bus == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((j < 0) || (j >= bus->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    return send_torque(bus, j, tau);
+}
+
+static int any_cia402(const mdyn_jointbus *bus)
+{
+    int any = 0;
+    int j;
+    for (j = 0; j < bus->n; ++j) {
+        if ((uint32_t)bus->config[j].protocol == MDYN_CAN_PROTO_CIA402) {
+            any = 1;
+        }
+    }
+    return any;
+}
+
+static int send_sync(mdyn_jointbus *bus)
+{
+    mdyn_can_frame f;
+    int rc = mdyn_canopen_encode_sync(&f);
+    if (rc == MDYN_OK) {
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+int mdyn_jointbus_send_torques(mdyn_jointbus *bus, const mdyn_real *tau)
+{
+    int j;
+    int rc = MDYN_OK;
+    int bad = 0;
+    if ((bus == NULL) || (tau == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        if (mdyn_isfinite(tau[j]) == 0) {
+            ++bus->counters.nonfinite_commands;
+            bad = 1;
+        }
+    }
+    if (bad != 0) {
+        return MDYN_ERR_NONFINITE_TAU;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        rc = first_error(rc, send_torque(bus, j, tau[j]));
+    }
+    if ((bus->use_sync != 0U) && (any_cia402(bus) != 0)) {
+        rc = first_error(rc, send_sync(bus));
+    }
+    return rc;
+}
+
+/* ---------------------------------------------------------- sequences -- */
+
+static void start_sequence(mdyn_jointbus *bus, int j, uint32_t target, uint64_t now_us)
+{
+    const uint32_t mode = (uint32_t)bus->joint[j].mode;
+    uint32_t done_mode = MDYN_JOINT_DISABLED;
+    if (target == MDYN_JOINT_ENABLING) {
+        done_mode = MDYN_JOINT_ENABLED;
+    }
+    if ((mode != done_mode) && (mode != target)) {
+        mdyn_jointbus_seq *q = &bus->seq[j];
+        bus->joint[j].mode = (uint8_t)target;
+        q->start_us = now_us;
+        q->sent_us = now_us;
+        q->rx_at_send = bus->joint[j].rx_count;
+        q->sent = 0U;
+        q->new_status = 0U;
+    }
+}
+
+static int start_all(mdyn_jointbus *bus, int j, uint32_t target, uint64_t now_us)
+{
+    int k;
+    if ((bus == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((j < -1) || (j >= bus->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    for (k = 0; k < bus->n; ++k) {
+        if ((j == -1) || (j == k)) {
+            start_sequence(bus, k, target, now_us);
+        }
+    }
+    return MDYN_OK;
+}
+
+int mdyn_jointbus_enable(mdyn_jointbus *bus, int j, uint64_t now_us)
+{
+    return start_all(bus, j, MDYN_JOINT_ENABLING, now_us);
+}
+
+int mdyn_jointbus_disable(mdyn_jointbus *bus, int j, uint64_t now_us)
+{
+    return start_all(bus, j, MDYN_JOINT_DISABLING, now_us);
+}
+
+/* The frames of one sequence step of joint j. */
+static int mit_step(mdyn_jointbus *bus, uint32_t node, int enabling)
+{
+    mdyn_can_frame f;
+    int rc =
+        mdyn_mit_encode_special(node, (enabling != 0) ? MDYN_MIT_SPECIAL_ENTER : MDYN_MIT_SPECIAL_EXIT, &f);
+    if (rc == MDYN_OK) {
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+static int odrive_step(mdyn_jointbus *bus, uint32_t node, int enabling)
+{
+    mdyn_can_frame f;
+    int rc = MDYN_OK;
+    uint32_t state = MDYN_ODRIVE_STATE_IDLE;
+    if (enabling != 0) {
+        state = MDYN_ODRIVE_STATE_CLOSED_LOOP;
+        if (mdyn_odrive_encode_set_controller_mode(node, MDYN_ODRIVE_CONTROL_MODE_TORQUE,
+                                                   MDYN_ODRIVE_INPUT_MODE_PASSTHROUGH, &f) == MDYN_OK) {
+            rc = tx(bus, &f);
+        }
+        if (mdyn_odrive_encode_set_input_torque(node, MDYN_REAL_C(0.0), &f) == MDYN_OK) {
+            rc = first_error(rc, tx(bus, &f));
+        }
+    }
+    if (mdyn_odrive_encode_set_axis_state(node, state, &f) == MDYN_OK) {
+        rc = first_error(rc, tx(bus, &f));
+    }
+    return rc;
+}
+
+static int cia402_step(mdyn_jointbus *bus, int j, int enabling)
+{
+    const uint32_t node = (uint32_t)bus->config[j].node_id;
+    const mdyn_joint_state *s = &bus->joint[j];
+    mdyn_jointbus_seq *q = &bus->seq[j];
+    const uint32_t have = (uint32_t)s->have;
+    mdyn_can_frame f;
+    int rc = MDYN_OK;
+    uint16_t cw = (uint16_t)MDYN_CIA402_CW_SHUTDOWN;
+    if (enabling != 0) {
+        /* NMT start first, and again whenever the heartbeat says the node
+         * is not operational (it rebooted or was stopped). */
+        int need_start = 0;
+        if ((q->sent == 0U) || (((have & MDYN_JOINT_HAVE_HEARTBEAT) != 0U) &&
+                                ((uint32_t)s->nmt_state != MDYN_CANOPEN_HB_OPERATIONAL))) {
+            need_start = 1;
+        }
+        if ((need_start != 0) && (mdyn_canopen_encode_nmt(MDYN_CANOPEN_NMT_START, node, &f) == MDYN_OK)) {
+            rc = tx(bus, &f);
+        }
+        cw = (uint16_t)MDYN_CIA402_CW_DISABLE_VOLTAGE;
+        if ((have & MDYN_JOINT_HAVE_STATUS) != 0U) {
+            cw = mdyn_cia402_next_controlword((uint32_t)s->drive_state, q->controlword);
+        }
+    }
+    q->controlword = cw;
+    return first_error(rc, rpdo(bus, j, cw, 0));
+}
+
+/* The frames of one sequence step of joint j. */
+static int sequence_step(mdyn_jointbus *bus, int j, int enabling)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    int rc;
+    if (is_mit(c) != 0) {
+        rc = mit_step(bus, (uint32_t)c->node_id, enabling);
+    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+        rc = odrive_step(bus, (uint32_t)c->node_id, enabling);
+    } else {
+        rc = cia402_step(bus, j, enabling);
+    }
+    return rc;
+}
+
+/* Serves joint j's sequence: MDYN_OK or a send failure; *pending and
+ * *sent_cia count what is still running and what CiA 402 frames went out. */
+static int service_joint(mdyn_jointbus *bus, int j, uint64_t now_us, int *pending, int *sent_cia)
+{
+    const uint32_t mode = (uint32_t)bus->joint[j].mode;
+    mdyn_jointbus_seq *q = &bus->seq[j];
+    int rc = MDYN_OK;
+    if ((mode != MDYN_JOINT_ENABLING) && (mode != MDYN_JOINT_DISABLING)) {
+        return MDYN_OK;
+    }
+    if (age(now_us, q->start_us) > (uint64_t)bus->sequence_timeout_us) {
+        ++bus->counters.sequence_timeouts;
+        set_fault(bus, j);
+    } else {
+        int cia = 0;
+        int due = 0;
+        if ((uint32_t)bus->config[j].protocol == MDYN_CAN_PROTO_CIA402) {
+            cia = 1;
+        }
+        if ((q->sent == 0U) || (age(now_us, q->sent_us) >= (uint64_t)bus->retry_us)) {
+            due = 1;
+        }
+        if ((cia != 0) && (q->new_status != 0U)) {
+            due = 1;
+        }
+        if (due != 0) {
+            rc = sequence_step(bus, j, (mode == MDYN_JOINT_ENABLING) ? 1 : 0);
+            q->sent = 1U;
+            q->sent_us = now_us;
+            q->rx_at_send = bus->joint[j].rx_count;
+            q->new_status = 0U;
+            if (cia != 0) {
+                *sent_cia = 1;
+            }
+        }
+        ++*pending;
+    }
+    return rc;
+}
+
+int mdyn_jointbus_service(mdyn_jointbus *bus, uint64_t now_us)
+{
+    int j;
+    int rc = MDYN_OK;
+    int pending = 0;
+    int sent_cia = 0;
+    if ((bus == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        rc = first_error(rc, service_joint(bus, j, now_us, &pending, &sent_cia));
+    }
+    if ((sent_cia != 0) && (bus->use_sync != 0U)) {
+        rc = first_error(rc, send_sync(bus));
+    }
+    return (rc == MDYN_OK) ? pending : rc;
+}
+
+/* The checks shared by set_zero and request_feedback. */
+static int joint_arg_check(const mdyn_jointbus *bus, int j)
+{
+    int rc = MDYN_OK;
+    if ((bus == NULL) || (bus->config == NULL)) {
+        rc = MDYN_ERR_NULL;
+    } else if ((j < 0) || (j >= bus->n)) {
+        rc = MDYN_ERR_BAD_INDEX;
+    } else {
+        /* valid */
+    }
+    return rc;
+}
+
+int mdyn_jointbus_set_zero(mdyn_jointbus *bus, int j)
+{
+    mdyn_can_frame f;
+    int rc = joint_arg_check(bus, j);
+    if (rc != MDYN_OK) {
+        return rc;
+    }
+    if (is_mit(&bus->config[j]) == 0) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    rc = mdyn_mit_encode_special((uint32_t)bus->config[j].node_id, MDYN_MIT_SPECIAL_ZERO, &f);
+    if (rc == MDYN_OK) {
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+int mdyn_jointbus_request_feedback(mdyn_jointbus *bus, int j)
+{
+    mdyn_can_frame f;
+    int rc = joint_arg_check(bus, j);
+    if (rc != MDYN_OK) {
+        return rc;
+    }
+    if ((uint32_t)bus->config[j].protocol != MDYN_CAN_PROTO_ODRIVE) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    rc = mdyn_odrive_encode_encoder_request((uint32_t)bus->config[j].node_id, &f);
+    if (rc == MDYN_OK) {
+        rc = tx(bus, &f);
+    }
+    return rc;
+}

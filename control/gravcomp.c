@@ -1,0 +1,431 @@
+/*
+ * gravcomp.c - gravity compensation over the joint bus (mdyn_gravcomp.h).
+ */
+#include <stddef.h>
+
+#include "mdyn/mdyn_gravcomp.h"
+
+#define ZERO MDYN_REAL_C(0.0)
+
+void mdyn_gravcomp_config_default(mdyn_gravcomp_config *cfg)
+{
+    cfg->period_us = 1000U;
+    cfg->torque_slew = MDYN_REAL_C(200.0);
+    cfg->friction_gain = ZERO;
+    cfg->safe_damping = ZERO;
+    cfg->limit_margin = ZERO;
+    cfg->limit_stiffness = ZERO;
+    cfg->resume_after_us = 100000U;
+    cfg->auto_resume = 0U;
+    cfg->require_enabled = 1U;
+    cfg->ramp_after_fault = 0U;
+}
+
+static int config_valid(const mdyn_gravcomp_config *cfg)
+{
+    const mdyn_real values[5] = {cfg->torque_slew, cfg->friction_gain, cfg->safe_damping, cfg->limit_margin,
+                                 cfg->limit_stiffness};
+    int ok = 1;
+    int k;
+    if (cfg->period_us == 0U) {
+        ok = 0;
+    }
+    for (k = 0; k < 5; ++k) {
+        if (!mdyn_isfinite(values[k]) || (values[k] < ZERO)) {
+            ok = 0;
+        }
+    }
+    if (cfg->friction_gain > MDYN_REAL_C(1.0)) {
+        ok = 0;
+    }
+    return ok;
+}
+
+int mdyn_gravcomp_init(mdyn_gravcomp *gc, mdyn_model *model, mdyn_jointbus *bus,
+                       const mdyn_gravcomp_config *cfg)
+{
+    int rc;
+    int j;
+    if ((gc == NULL) || (model == NULL) || (bus == NULL) || (cfg == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    rc = mdyn_model_check(model);
+    if (rc != MDYN_OK) {
+        return rc;
+    }
+    if ((model->n != bus->n) || (config_valid(cfg) == 0)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    gc->model = model;
+    gc->bus = bus;
+    gc->config = *cfg;
+    for (j = 0; j < MDYN_MAX_DOF; ++j) {
+        gc->tau_last[j] = ZERO;
+        gc->tau_gravity[j] = ZERO;
+    }
+    gc->fault = MDYN_GRAVCOMP_FAULT_STALE; /* until every joint has been heard */
+    gc->fault_joints = 0U;
+    gc->bus_off_seen = bus->counters.bus_off;
+    gc->last_step_us = 0U;
+    gc->fresh_since_us = 0U;
+    gc->started = 0U;
+    gc->was_safe = 1U;
+    gc->stats.cycles = 0U;
+    gc->stats.safe_cycles = 0U;
+    gc->stats.faults = 0U;
+    gc->stats.resumes = 0U;
+    gc->stats.missed_deadlines = 0U;
+    gc->stats.compute_us = 0U;
+    gc->stats.compute_max_us = 0U;
+    gc->stats.latency_us = 0U;
+    gc->stats.latency_max_us = 0U;
+    for (j = 0; j < MDYN_GRAVCOMP_HIST_BINS; ++j) {
+        gc->stats.latency_hist[j] = 0U;
+    }
+    return MDYN_OK;
+}
+
+/* Bit j set for each joint that is stale (or not enabled when required). */
+static uint32_t stale_joints(const mdyn_gravcomp *gc, uint64_t now_us)
+{
+    uint32_t mask = 0U;
+    int j;
+    for (j = 0; j < gc->bus->n; ++j) {
+        const int fresh = mdyn_jointbus_is_fresh(gc->bus, j, now_us);
+        const uint8_t mode = gc->bus->joint[j].mode;
+        if ((fresh != 1) || ((gc->config.require_enabled != 0U) && (mode != MDYN_JOINT_ENABLED))) {
+            mask |= ((uint32_t)1U << (uint32_t)j);
+        }
+    }
+    return mask;
+}
+
+/* The fault conditions present at now_us (reads the bus, changes nothing
+ * but the joints mask). */
+static uint32_t current_faults(mdyn_gravcomp *gc, uint64_t now_us)
+{
+    uint32_t faults = 0U;
+    uint32_t drive = 0U;
+    const uint32_t stale = stale_joints(gc, now_us);
+    int j;
+    for (j = 0; j < gc->bus->n; ++j) {
+        const mdyn_joint_state *s = &gc->bus->joint[j];
+        if (s->mode == MDYN_JOINT_FAULT) {
+            drive |= ((uint32_t)1U << (uint32_t)j);
+        }
+        if (!mdyn_isfinite(s->position) || !mdyn_isfinite(s->velocity)) {
+            faults |= MDYN_GRAVCOMP_FAULT_NONFINITE;
+        }
+    }
+    if (stale != 0U) {
+        faults |= MDYN_GRAVCOMP_FAULT_STALE;
+    }
+    if (drive != 0U) {
+        faults |= MDYN_GRAVCOMP_FAULT_DRIVE;
+    }
+    if (gc->bus->counters.bus_off != gc->bus_off_seen) {
+        faults |= MDYN_GRAVCOMP_FAULT_BUS_OFF;
+        gc->bus_off_seen = gc->bus->counters.bus_off;
+    }
+    if ((stale | drive) != 0U) {
+        gc->fault_joints = stale | drive;
+    }
+    return faults;
+}
+
+/* Pure damping on an MIT joint: p = v = kp = t = 0, kd at the motor side
+ * (tau_joint = g tau_motor and v_motor = g v_joint, so kd_motor = kd / g^2). */
+static int send_mit_damping(mdyn_jointbus *bus, int j, mdyn_real kd_joint)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    const mdyn_real g2 = mdyn_mul(c->gear_ratio, c->gear_ratio);
+    mdyn_mit_command cmd;
+    mdyn_can_frame f;
+    int rc;
+    cmd.p = ZERO;
+    cmd.v = ZERO;
+    cmd.kp = ZERO;
+    cmd.kd = mdyn_mul(kd_joint, mdyn_recip(g2));
+    cmd.t = ZERO;
+    rc = mdyn_mit_encode_command(&c->mit_range, c->node_id, &cmd, &f, NULL);
+    if (rc == MDYN_OK) {
+        rc = bus->transport->send(bus->transport->ctx, &f);
+        if (rc == MDYN_OK) {
+            bus->counters.tx_frames++;
+        } else {
+            bus->counters.tx_failures++;
+        }
+    }
+    return rc;
+}
+
+static int send_safe(mdyn_gravcomp *gc)
+{
+    mdyn_jointbus *bus = gc->bus;
+    mdyn_real zeros[MDYN_MAX_DOF];
+    int rc = MDYN_OK;
+    int use_damping = 0;
+    int j;
+    for (j = 0; j < bus->n; ++j) {
+        zeros[j] = ZERO;
+        gc->tau_last[j] = ZERO;
+        if ((gc->config.safe_damping > ZERO) && ((bus->config[j].protocol == MDYN_CAN_PROTO_MIT) ||
+                                                 (bus->config[j].protocol == MDYN_CAN_PROTO_MIT_DAMIAO))) {
+            use_damping = 1;
+        }
+    }
+    if ((use_damping == 0) || (bus->transport == NULL)) {
+        rc = mdyn_jointbus_send_torques(bus, zeros);
+    } else {
+        for (j = 0; j < bus->n; ++j) {
+            const uint8_t p = bus->config[j].protocol;
+            int r;
+            if ((p == MDYN_CAN_PROTO_MIT) || (p == MDYN_CAN_PROTO_MIT_DAMIAO)) {
+                r = send_mit_damping(bus, j, gc->config.safe_damping);
+            } else {
+                r = mdyn_jointbus_send_torque(bus, j, ZERO);
+            }
+            if ((r != MDYN_OK) && (rc == MDYN_OK)) {
+                rc = r;
+            }
+        }
+    }
+    return rc;
+}
+
+/* Soft spring pushing back from within limit_margin of a position limit. */
+static mdyn_real limit_spring(const mdyn_gravcomp *gc, int j, mdyn_real q)
+{
+    const mdyn_joint *jt = &gc->model->joint[j];
+    const mdyn_real k = gc->config.limit_stiffness;
+    const mdyn_real lo = mdyn_add(jt->q_min, gc->config.limit_margin);
+    const mdyn_real hi = mdyn_sub(jt->q_max, gc->config.limit_margin);
+    mdyn_real t = ZERO;
+    if ((k > ZERO) && (jt->q_min > -MDYN_NO_LIMIT) && (q < lo)) {
+        t = mdyn_mul(k, mdyn_sub(lo, q));
+    }
+    if ((k > ZERO) && (jt->q_max < MDYN_NO_LIMIT) && (q > hi)) {
+        t = mdyn_mul(k, mdyn_sub(hi, q));
+    }
+    return t;
+}
+
+/* tau = G(q) + gain F(qd) + spring, limited in size and rate. */
+static int compute_torques(mdyn_gravcomp *gc, mdyn_real dt, mdyn_real tau[MDYN_MAX_DOF])
+{
+    mdyn_real q[MDYN_MAX_DOF];
+    mdyn_real qd[MDYN_MAX_DOF];
+    mdyn_real fr[MDYN_MAX_DOF];
+    const int n = gc->model->n;
+    const mdyn_real step = mdyn_mul(gc->config.torque_slew, dt);
+    int rc = mdyn_jointbus_read(gc->bus, q, qd, NULL);
+    int j;
+    for (j = 0; j < MDYN_MAX_DOF; ++j) {
+        fr[j] = ZERO;
+    }
+    if (rc == MDYN_OK) {
+        rc = mdyn_gravity(gc->model, &gc->work, q, gc->tau_gravity);
+    }
+    if ((rc == MDYN_OK) && (gc->config.friction_gain > ZERO)) {
+        rc = mdyn_friction(gc->model, qd, fr);
+    }
+    for (j = 0; (j < n) && (rc == MDYN_OK); ++j) {
+        const mdyn_real limit = gc->model->joint[j].tau_max;
+        mdyn_real t = mdyn_add(gc->tau_gravity[j], limit_spring(gc, j, q[j]));
+        if (gc->config.friction_gain > ZERO) {
+            t = mdyn_madd(t, gc->config.friction_gain, fr[j]);
+        }
+        if (t > limit) {
+            t = limit;
+        }
+        if (t < -limit) {
+            t = -limit;
+        }
+        if ((gc->config.torque_slew > ZERO) &&
+            ((gc->was_safe == 0U) || (gc->config.ramp_after_fault != 0U))) {
+            const mdyn_real lo = mdyn_sub(gc->tau_last[j], step);
+            const mdyn_real hi = mdyn_add(gc->tau_last[j], step);
+            if (t > hi) {
+                t = hi;
+            }
+            if (t < lo) {
+                t = lo;
+            }
+        }
+        tau[j] = t;
+        if (!mdyn_isfinite(t)) {
+            rc = MDYN_ERR_NONFINITE_RESULT;
+        }
+    }
+    return rc;
+}
+
+static void record_timing(mdyn_gravcomp *gc, uint64_t start_us)
+{
+    const mdyn_jointbus *bus = gc->bus;
+    const uint64_t end_us = (bus->transport != NULL) ? bus->transport->now_us(bus->transport->ctx) : start_us;
+    uint64_t newest = 0U;
+    uint64_t latency;
+    uint32_t bin;
+    int j;
+    for (j = 0; j < bus->n; ++j) {
+        if (bus->joint[j].last_feedback_us > newest) {
+            newest = bus->joint[j].last_feedback_us;
+        }
+    }
+    gc->stats.compute_us = (end_us > start_us) ? (uint32_t)(end_us - start_us) : 0U;
+    if (gc->stats.compute_us > gc->stats.compute_max_us) {
+        gc->stats.compute_max_us = gc->stats.compute_us;
+    }
+    latency = 0U;
+    if ((newest > 0U) && (end_us > newest)) {
+        latency = end_us - newest;
+    }
+    if (latency > 0xFFFFFFFFU) {
+        latency = 0xFFFFFFFFU;
+    }
+    gc->stats.latency_us = (uint32_t)latency;
+    if (gc->stats.latency_us > gc->stats.latency_max_us) {
+        gc->stats.latency_max_us = gc->stats.latency_us;
+    }
+    bin = gc->stats.latency_us / MDYN_GRAVCOMP_HIST_BIN_US;
+    if (bin >= (uint32_t)MDYN_GRAVCOMP_HIST_BINS) {
+        bin = (uint32_t)MDYN_GRAVCOMP_HIST_BINS - 1U;
+    }
+    gc->stats.latency_hist[bin]++;
+}
+
+/* Latches new faults; clears them by themselves when allowed. */
+static void update_fault_state(mdyn_gravcomp *gc, uint32_t present, uint64_t now_us)
+{
+    if (present != 0U) {
+        if (gc->fault == 0U) {
+            gc->stats.faults++;
+        }
+        gc->fault |= present;
+        gc->fresh_since_us = 0U;
+    } else if (gc->fault != 0U) {
+        if (gc->fresh_since_us == 0U) {
+            gc->fresh_since_us = now_us;
+        }
+        if ((gc->config.auto_resume != 0U) &&
+            ((now_us - gc->fresh_since_us) >= (uint64_t)gc->config.resume_after_us)) {
+            gc->fault = 0U;
+            gc->fault_joints = 0U;
+            gc->stats.resumes++;
+        }
+    } else {
+        gc->fresh_since_us = now_us;
+    }
+}
+
+int mdyn_gravcomp_step(mdyn_gravcomp *gc, uint64_t now_us)
+{
+    mdyn_real tau[MDYN_MAX_DOF];
+    const mdyn_jointbus *bus;
+    uint64_t start_us;
+    mdyn_real dt;
+    int rc = MDYN_OK;
+    int k;
+    if ((gc == NULL) || (gc->bus == NULL) || (gc->model == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    bus = gc->bus;
+    start_us = (bus->transport != NULL) ? bus->transport->now_us(bus->transport->ctx) : now_us;
+    if ((gc->started != 0U) && ((now_us - gc->last_step_us) > ((uint64_t)gc->config.period_us * 3U / 2U))) {
+        gc->stats.missed_deadlines++;
+    }
+    if (gc->started != 0U) {
+        const uint64_t elapsed = now_us - gc->last_step_us;
+        dt = mdyn_mul((mdyn_real)elapsed, MDYN_REAL_C(1.0e-6));
+    } else {
+        dt = mdyn_mul((mdyn_real)gc->config.period_us, MDYN_REAL_C(1.0e-6));
+    }
+    gc->last_step_us = now_us;
+    gc->started = 1U;
+    gc->stats.cycles++;
+
+    for (k = 0; k < MDYN_MAX_DOF; ++k) {
+        tau[k] = ZERO;
+    }
+    update_fault_state(gc, current_faults(gc, now_us), now_us);
+    if (gc->fault == 0U) {
+        rc = compute_torques(gc, dt, tau);
+        if (rc != MDYN_OK) {
+            /* non-finite state or torque: latch and go safe this very cycle */
+            if (gc->fault == 0U) {
+                gc->stats.faults++;
+            }
+            gc->fault |= MDYN_GRAVCOMP_FAULT_NONFINITE;
+            gc->fresh_since_us = 0U;
+        }
+    }
+    if (gc->fault == 0U) {
+        int j;
+        rc = mdyn_jointbus_send_torques(gc->bus, tau);
+        for (j = 0; j < gc->model->n; ++j) {
+            gc->tau_last[j] = tau[j];
+        }
+        gc->was_safe = 0U;
+    } else {
+        gc->was_safe = 1U;
+        gc->stats.safe_cycles++;
+        rc = send_safe(gc);
+        if (rc == MDYN_OK) {
+            rc = (int)gc->fault;
+        }
+    }
+    record_timing(gc, start_us);
+    return rc;
+}
+
+int mdyn_gravcomp_clear_fault(mdyn_gravcomp *gc, uint64_t now_us)
+{
+    int rc = MDYN_OK;
+    if (gc == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if (current_faults(gc, now_us) != 0U) {
+        rc = MDYN_ERR_CAN_TIMEOUT;
+    } else if (gc->fault != 0U) {
+        gc->fault = 0U;
+        gc->fault_joints = 0U;
+        gc->stats.resumes++;
+    } else {
+        /* nothing latched */
+    }
+    return rc;
+}
+
+int mdyn_gravcomp_set_payload(mdyn_gravcomp *gc, int link, mdyn_real mass, const mdyn_real com[3],
+                              const mdyn_real inertia[6])
+{
+    if (gc == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    return mdyn_model_set_payload(gc->model, link, mass, com, inertia);
+}
+
+uint32_t mdyn_gravcomp_latency_percentile(const mdyn_gravcomp_stats *stats, uint32_t permille)
+{
+    uint64_t total = 0U;
+    uint64_t acc = 0U;
+    uint32_t result = 0U;
+    uint32_t b;
+    int found = 0;
+    for (b = 0U; b < (uint32_t)MDYN_GRAVCOMP_HIST_BINS; ++b) {
+        total += stats->latency_hist[b];
+    }
+    for (b = 0U; (b < (uint32_t)MDYN_GRAVCOMP_HIST_BINS) && (total > 0U) && (found == 0); ++b) {
+        acc += stats->latency_hist[b];
+        if ((acc * 1000U) >= (total * (uint64_t)permille)) {
+            found = 1;
+            /* upper edge of the bin; the open last bin reports its lower edge */
+            result = b * MDYN_GRAVCOMP_HIST_BIN_US;
+            if (b < ((uint32_t)MDYN_GRAVCOMP_HIST_BINS - 1U)) {
+                result += MDYN_GRAVCOMP_HIST_BIN_US;
+            }
+        }
+    }
+    return result;
+}

@@ -1,0 +1,149 @@
+/*
+ * mdyn_gravcomp.h - gravity compensation over the joint bus.
+ *
+ * Each cycle, mdyn_gravcomp_step takes the joint states the bus holds (the
+ * caller feeds received frames to the bus first, e.g. mdyn_jointbus_poll),
+ * computes tau = G(q) with the dynamics core, adds the optional friction
+ * compensation and the soft position-limit spring, applies the per-joint
+ * torque limits and the torque slew limit, and sends one command per joint.
+ * It never blocks and never allocates, so it can run from a timer interrupt
+ * or a real-time loop at 1-10 kHz (cost: one mdyn_gravity plus n frames).
+ *
+ * Safety. Any of these latches a fault and makes every cycle send the safe
+ * command to every joint until the fault is cleared:
+ *   - a joint's state is stale (older than its stale_after_us, or never
+ *     received, or the joint is not enabled when require_enabled is set);
+ *   - a non-finite joint state or a non-finite computed torque;
+ *   - the bus reported bus-off since the last cycle;
+ *   - a joint went into drive fault.
+ * The safe command is zero torque, or, with safe_damping > 0, pure damping
+ * on MIT-mode joints (the motor's own kd * (0 - v) loop, which needs no
+ * fresh state from the host; zero torque on the other protocols). Clearing:
+ * automatically once every joint has been fresh for resume_after_us
+ * (auto_resume), or by mdyn_gravcomp_clear_fault, which succeeds only when
+ * every joint is fresh. The first cycle after the start or a fault sends the
+ * full compensation (or, with ramp_after_fault, ramps up from zero at the
+ * slew limit); later changes are slew-limited.
+ *
+ * Storage is the caller's (one mdyn_gravcomp object, about 2.5 KB at 8 DOF
+ * in double); the model and the bus must outlive it. Time is the bus
+ * transport's clock in microseconds.
+ */
+#ifndef MDYN_GRAVCOMP_H
+#define MDYN_GRAVCOMP_H
+
+#include <stdint.h>
+
+#include "mdyn/mdyn.h"
+#include "mdyn/mdyn_jointbus.h"
+
+/* Fault reasons (bits of mdyn_gravcomp.fault). */
+#define MDYN_GRAVCOMP_FAULT_STALE 0x01u     /* a joint's state is stale */
+#define MDYN_GRAVCOMP_FAULT_NONFINITE 0x02u /* non-finite state or torque */
+#define MDYN_GRAVCOMP_FAULT_BUS_OFF 0x04u   /* the bus reported bus-off */
+#define MDYN_GRAVCOMP_FAULT_DRIVE 0x08u     /* a joint is in drive fault */
+
+/* Latency histogram: bins of MDYN_GRAVCOMP_HIST_BIN_US, the last one open. */
+#ifndef MDYN_GRAVCOMP_HIST_BINS
+#define MDYN_GRAVCOMP_HIST_BINS 200
+#endif
+#define MDYN_GRAVCOMP_HIST_BIN_US 100u
+
+typedef struct mdyn_gravcomp_config {
+    uint32_t period_us;        /* nominal cycle period, > 0 (missed-deadline accounting) */
+    mdyn_real torque_slew;     /* largest torque change per second, Nm/s; 0 = none */
+    mdyn_real friction_gain;   /* 0..1: fraction of mdyn_friction(qd) added */
+    mdyn_real safe_damping;    /* Nm s/rad at the joint for the MIT safe command; 0 = zero torque */
+    mdyn_real limit_margin;    /* rad: the soft spring acts this far inside the position limits */
+    mdyn_real limit_stiffness; /* Nm/rad of that spring; 0 = off */
+    uint32_t resume_after_us;  /* auto_resume: fresh this long before resuming */
+    uint8_t auto_resume;       /* 1: clear faults by themselves once fresh */
+    uint8_t require_enabled;   /* 1: a joint not in MDYN_JOINT_ENABLED counts as stale */
+    /* 0 (default): the first cycle after the start or a fault sends the full
+     * compensation at once, so the arm is caught before it falls; 1: ramp up
+     * from zero at torque_slew (for arms resting on brakes or a support). */
+    uint8_t ramp_after_fault;
+} mdyn_gravcomp_config;
+
+/* Per-cycle figures and counters, updated by every step. */
+typedef struct mdyn_gravcomp_stats {
+    uint32_t cycles;           /* steps run */
+    uint32_t safe_cycles;      /* steps that sent the safe command */
+    uint32_t faults;           /* faults latched (rising edges) */
+    uint32_t resumes;          /* faults cleared */
+    uint32_t missed_deadlines; /* steps later than 1.5 periods after the previous one */
+    uint32_t compute_us;       /* last step: start to last command sent */
+    uint32_t compute_max_us;
+    uint32_t latency_us; /* last step: newest feedback frame to last command sent */
+    uint32_t latency_max_us;
+    uint32_t latency_hist[MDYN_GRAVCOMP_HIST_BINS];
+} mdyn_gravcomp_stats;
+
+typedef struct mdyn_gravcomp {
+    mdyn_model *model;  /* caller's; mdyn_gravcomp_set_payload changes it */
+    mdyn_jointbus *bus; /* caller's; model->n joints, same order */
+    mdyn_gravcomp_config config;
+    mdyn_data work;
+    mdyn_real tau_last[MDYN_MAX_DOF];    /* last commanded torques (0 in the safe state) */
+    mdyn_real tau_gravity[MDYN_MAX_DOF]; /* last G(q) */
+    uint32_t fault;                      /* latched MDYN_GRAVCOMP_FAULT_* bits, 0 = running */
+    uint32_t fault_joints;               /* joints that caused the last stale/drive fault (bit j) */
+    uint32_t bus_off_seen;               /* bus counter at the last step */
+    uint64_t last_step_us;
+    uint64_t fresh_since_us; /* all joints fresh since (auto_resume) */
+    uint8_t started;
+    uint8_t was_safe; /* the previous cycle sent the safe command */
+    mdyn_gravcomp_stats stats;
+} mdyn_gravcomp;
+
+/*
+ * Fills cfg with defaults: period 1000 us, slew 200 Nm/s, no friction
+ * compensation, zero-torque safe command, no limit spring, manual resume
+ * after 100 ms fresh, require_enabled 1. void: cannot fail (cfg not NULL).
+ */
+void mdyn_gravcomp_config_default(mdyn_gravcomp_config *cfg);
+
+/*
+ * Binds a controller to a model and a bus with model->n joints each (the
+ * bus's joint j drives model joint j). The controller starts faulted
+ * (STALE) until every joint is fresh. MDYN_OK; MDYN_ERR_NULL;
+ * MDYN_ERR_BAD_ARG (joint counts differ, or a config value out of range:
+ * period 0, negative slew/gain/damping/stiffness/margin, gain above 1);
+ * the model's mdyn_model_check code. O(n).
+ */
+int mdyn_gravcomp_init(mdyn_gravcomp *gc, mdyn_model *model, mdyn_jointbus *bus,
+                       const mdyn_gravcomp_config *cfg);
+
+/*
+ * One control cycle at now_us: checks the faults, computes and sends the
+ * commands (or the safe command). Returns MDYN_OK when the compensation
+ * torques went out, a positive MDYN_GRAVCOMP_FAULT_* mask when the safe
+ * command went out instead, or the first transport failure (negative; the
+ * other joints were still sent). MDYN_ERR_NULL. Cost: one mdyn_gravity,
+ * mdyn_friction when enabled, n sends.
+ */
+int mdyn_gravcomp_step(mdyn_gravcomp *gc, uint64_t now_us);
+
+/*
+ * Clears a latched fault if every joint is fresh at now_us (and enabled,
+ * with require_enabled): MDYN_OK; MDYN_ERR_CAN_TIMEOUT (still stale: the
+ * fault stays); MDYN_ERR_NULL. O(n).
+ */
+int mdyn_gravcomp_clear_fault(mdyn_gravcomp *gc, uint64_t now_us);
+
+/*
+ * Tells the controller about a payload carried by link `link` (see
+ * mdyn_model_set_payload; mass 0 removes it). Takes effect at the next
+ * step. Codes of mdyn_model_set_payload; MDYN_ERR_NULL.
+ */
+int mdyn_gravcomp_set_payload(mdyn_gravcomp *gc, int link, mdyn_real mass, const mdyn_real com[3],
+                              const mdyn_real inertia[6]);
+
+/*
+ * The latency below which `permille` of the recorded cycles fall (e.g. 500
+ * for p50, 990 for p99), from the histogram, in microseconds (the upper
+ * edge of the bin; the last bin reports its lower edge). 0 with no cycles.
+ */
+uint32_t mdyn_gravcomp_latency_percentile(const mdyn_gravcomp_stats *stats, uint32_t permille);
+
+#endif /* MDYN_GRAVCOMP_H */

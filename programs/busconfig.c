@@ -1,0 +1,821 @@
+/*
+ * busconfig.c - the bus configuration file (mdyn_busconfig.h).
+ */
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "mdyn/mdyn_busconfig.h"
+
+/* Keys of a [joint] section (bits of jtmp.set). */
+enum {
+    K_PROTOCOL,
+    K_NODE_ID,
+    K_REPLY_ID,
+    K_MOTOR,
+    K_DIRECTION,
+    K_GEAR,
+    K_ZERO,
+    K_PSCALE,
+    K_VSCALE,
+    K_ENCODER,
+    K_RATED,
+    K_TLIMIT,
+    K_STALE,
+    K_HEARTBEAT,
+    K_MODE,
+    K_COUNT
+};
+static const char *const joint_keys[K_COUNT] = {
+    "protocol",       "node_id",        "reply_id",     "motor",        "direction",
+    "gear_ratio",     "zero_offset",    "position_scale", "velocity_scale", "encoder_counts",
+    "rated_torque",   "torque_limit",   "stale_after_us", "heartbeat_timeout_us", "cia402_mode"};
+
+/* Keys of [bus]. */
+enum { B_INTERFACE, B_FD, B_BITRATE, B_ERRORS, B_RCVBUF, B_TXRETRIES, B_TXWAIT, B_POLL, B_RETRY, B_SEQTIMEOUT, B_SYNC, B_COUNT };
+static const char *const bus_keys[B_COUNT] = {"interface",   "fd",       "bitrate",          "error_frames",
+                                              "rcvbuf",      "tx_retries", "tx_retry_wait_us", "poll_timeout_us",
+                                              "retry_us",    "sequence_timeout_us", "sync"};
+
+/* Keys of [motor]. */
+static const char *const motor_keys[5] = {"p", "v", "t", "kp", "kd"};
+
+typedef struct jtmp {
+    uint32_t set;
+    unsigned long key_line[K_COUNT];
+    uint32_t protocol;
+    uint32_t node_id;
+    uint32_t reply_id;
+    char motor[MDYN_BUSCONFIG_NAME_MAX];
+    int direction;
+    double gear;
+    double zero;
+    double pscale;
+    double vscale;
+    double encoder;
+    double rated;
+    double tlimit;
+    uint32_t stale;
+    uint32_t heartbeat;
+    int mode;
+} jtmp;
+
+typedef struct parser {
+    const char *name;
+    unsigned long line;
+    mdyn_busconfig_error *err;
+    mdyn_busconfig *cfg;
+    int section; /* 0 none, 1 bus, 2 joint, 3 motor */
+    int have_bus;
+    uint32_t bus_set;
+    uint32_t motor_set;
+    jtmp j[MDYN_JOINTBUS_MAX_JOINTS];
+} parser;
+
+static int fail(parser *ps, unsigned long line, const char *fmt, ...)
+{
+    char msg[128];
+    va_list ap;
+    va_start(ap, fmt);
+    (void)vsnprintf(msg, sizeof(msg), fmt, ap);
+    va_end(ap);
+    if (ps->err != NULL) {
+        ps->err->line = line;
+        if (line > 0u) {
+            (void)snprintf(ps->err->message, sizeof(ps->err->message), "%s:%lu: %s", ps->name, line, msg);
+        } else {
+            (void)snprintf(ps->err->message, sizeof(ps->err->message), "%s: %s", ps->name, msg);
+        }
+    }
+    return MDYN_ERR_CAN_BAD_CONFIG;
+}
+
+static int is_space(char c)
+{
+    return ((c == ' ') || (c == '\t') || (c == '\r')) ? 1 : 0;
+}
+
+/* Trims [*b, *e). */
+static void trim(const char **b, const char **e)
+{
+    while ((*b < *e) && (is_space(**b) != 0)) {
+        (*b)++;
+    }
+    while ((*e > *b) && (is_space((*e)[-1]) != 0)) {
+        (*e)--;
+    }
+}
+
+static int span_is(const char *b, const char *e, const char *word)
+{
+    size_t n = strlen(word);
+    return (((size_t)(e - b) == n) && (memcmp(b, word, n) == 0)) ? 1 : 0;
+}
+
+static int name_ok(const char *b, const char *e)
+{
+    const char *p;
+    if ((b == e) || ((size_t)(e - b) >= MDYN_BUSCONFIG_NAME_MAX)) {
+        return 0;
+    }
+    for (p = b; p < e; p++) {
+        char c = *p;
+        if (!(((c >= 'a') && (c <= 'z')) || ((c >= 'A') && (c <= 'Z')) || ((c >= '0') && (c <= '9')) || (c == '_') ||
+              (c == '-') || (c == '.'))) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Copies the value span into a NUL-terminated buffer; 0 if too long. */
+static int copy_value(const char *b, const char *e, char *out, size_t size)
+{
+    size_t n = (size_t)(e - b);
+    if (n >= size) {
+        return 0;
+    }
+    memcpy(out, b, n);
+    out[n] = '\0';
+    return 1;
+}
+
+static int parse_real(parser *ps, const char *b, const char *e, const char *key, double *out)
+{
+    char buf[64];
+    char *end = NULL;
+    double d;
+    if ((copy_value(b, e, buf, sizeof(buf)) == 0) || (buf[0] == '\0')) {
+        return fail(ps, ps->line, "%s: expected a number", key);
+    }
+    errno = 0;
+    d = strtod(buf, &end);
+    if ((end == buf) || (*end != '\0')) {
+        return fail(ps, ps->line, "%s: '%s' is not a number", key, buf);
+    }
+    if ((errno == ERANGE) || (isfinite(d) == 0) || (fabs(d) > 1e30)) {
+        return fail(ps, ps->line, "%s: %s is out of range (finite, |x| <= 1e30)", key, buf);
+    }
+    *out = d;
+    return MDYN_OK;
+}
+
+static int parse_uint(parser *ps, const char *b, const char *e, const char *key, uint32_t max, uint32_t *out)
+{
+    char buf[32];
+    char *end = NULL;
+    unsigned long v;
+    if ((copy_value(b, e, buf, sizeof(buf)) == 0) || (buf[0] == '\0')) {
+        return fail(ps, ps->line, "%s: expected a non-negative integer", key);
+    }
+    if ((buf[0] == '-') || (buf[0] == '+')) {
+        return fail(ps, ps->line, "%s: '%s' must be a non-negative integer without sign", key, buf);
+    }
+    errno = 0;
+    v = strtoul(buf, &end, 0);
+    if ((end == buf) || (*end != '\0')) {
+        return fail(ps, ps->line, "%s: '%s' is not an integer (decimal or 0x hex)", key, buf);
+    }
+    if ((errno == ERANGE) || (v > (unsigned long)max)) {
+        return fail(ps, ps->line, "%s: %s is above the maximum %lu", key, buf, (unsigned long)max);
+    }
+    *out = (uint32_t)v;
+    return MDYN_OK;
+}
+
+static int parse_bool(parser *ps, const char *b, const char *e, const char *key, int *out)
+{
+    if (span_is(b, e, "yes") || span_is(b, e, "true") || span_is(b, e, "1") || span_is(b, e, "on")) {
+        *out = 1;
+    } else if (span_is(b, e, "no") || span_is(b, e, "false") || span_is(b, e, "0") || span_is(b, e, "off")) {
+        *out = 0;
+    } else {
+        return fail(ps, ps->line, "%s: expected yes or no", key);
+    }
+    return MDYN_OK;
+}
+
+static int find_key(const char *const *keys, int n, const char *b, const char *e)
+{
+    int i;
+    for (i = 0; i < n; i++) {
+        if (span_is(b, e, keys[i]) != 0) {
+            return i;
+        }
+    }
+    return -1;
+}
+
+static int bus_key(parser *ps, const char *kb, const char *ke, const char *vb, const char *ve)
+{
+    mdyn_busconfig *c = ps->cfg;
+    int k = find_key(bus_keys, B_COUNT, kb, ke);
+    uint32_t u = 0u;
+    int rc = MDYN_OK;
+    if (k < 0) {
+        return fail(ps, ps->line, "unknown key '%.*s' in [bus]", (int)(ke - kb), kb);
+    }
+    if ((ps->bus_set & (1u << (unsigned int)k)) != 0u) {
+        return fail(ps, ps->line, "'%s' given twice in [bus]", bus_keys[k]);
+    }
+    ps->bus_set |= 1u << (unsigned int)k;
+    switch (k) {
+    case B_INTERFACE:
+        if ((vb == ve) || ((size_t)(ve - vb) >= MDYN_SOCKETCAN_IFNAMSIZ) || (memchr(vb, ' ', (size_t)(ve - vb)) != NULL) ||
+            (memchr(vb, '\t', (size_t)(ve - vb)) != NULL)) {
+            rc = fail(ps, ps->line, "interface: expected a name of 1 to 15 characters without spaces");
+        } else {
+            (void)copy_value(vb, ve, c->interface, sizeof(c->interface));
+        }
+        break;
+    case B_FD: rc = parse_bool(ps, vb, ve, bus_keys[k], &c->fd); break;
+    case B_BITRATE:
+        rc = parse_uint(ps, vb, ve, bus_keys[k], 8000000u, &c->bitrate);
+        break;
+    case B_ERRORS: rc = parse_bool(ps, vb, ve, bus_keys[k], &c->error_frames); break;
+    case B_RCVBUF:
+        rc = parse_uint(ps, vb, ve, bus_keys[k], 0x40000000u, &u);
+        c->rcvbuf_bytes = (int)u;
+        break;
+    case B_TXRETRIES: rc = parse_uint(ps, vb, ve, bus_keys[k], 1000u, &c->tx_retries); break;
+    case B_TXWAIT: rc = parse_uint(ps, vb, ve, bus_keys[k], 1000000u, &c->tx_retry_wait_us); break;
+    case B_POLL: rc = parse_uint(ps, vb, ve, bus_keys[k], 10000000u, &c->poll_timeout_us); break;
+    case B_RETRY: rc = parse_uint(ps, vb, ve, bus_keys[k], 10000000u, &c->retry_us); break;
+    case B_SEQTIMEOUT: rc = parse_uint(ps, vb, ve, bus_keys[k], 600000000u, &c->sequence_timeout_us); break;
+    default: rc = parse_bool(ps, vb, ve, bus_keys[k], &c->use_sync); break;
+    }
+    return rc;
+}
+
+static int motor_key(parser *ps, const char *kb, const char *ke, const char *vb, const char *ve)
+{
+    mdyn_busconfig *c = ps->cfg;
+    mdyn_mit_range *r = &c->motor_range[c->n_motors - 1u];
+    int k = find_key(motor_keys, 5, kb, ke);
+    const char *mid;
+    double lo = 0.0;
+    double hi = 0.0;
+    int rc;
+    if (k < 0) {
+        return fail(ps, ps->line, "unknown key '%.*s' in [motor] (expected p, v, t, kp, kd)", (int)(ke - kb), kb);
+    }
+    if ((ps->motor_set & (1u << (unsigned int)k)) != 0u) {
+        return fail(ps, ps->line, "'%s' given twice in [motor %s]", motor_keys[k], c->motor_name[c->n_motors - 1u]);
+    }
+    ps->motor_set |= 1u << (unsigned int)k;
+    mid = vb;
+    while ((mid < ve) && (is_space(*mid) == 0)) {
+        mid++;
+    }
+    rc = parse_real(ps, vb, mid, motor_keys[k], &lo);
+    if (rc == MDYN_OK) {
+        trim(&mid, &ve);
+        if (mid == ve) {
+            return fail(ps, ps->line, "%s: expected two numbers, MIN MAX", motor_keys[k]);
+        }
+        rc = parse_real(ps, mid, ve, motor_keys[k], &hi);
+    }
+    if ((rc == MDYN_OK) && !(lo < hi)) {
+        rc = fail(ps, ps->line, "%s: MIN must be below MAX", motor_keys[k]);
+    }
+    if (rc == MDYN_OK) {
+        mdyn_real *f = &r->p_min;
+        if (k == 1) {
+            f = &r->v_min;
+        } else if (k == 2) {
+            f = &r->t_min;
+        } else if (k == 3) {
+            f = &r->kp_min;
+        } else if (k == 4) {
+            f = &r->kd_min;
+        } else {
+            /* p */
+        }
+        f[0] = (mdyn_real)lo;
+        f[1] = (mdyn_real)hi;
+    }
+    return rc;
+}
+
+static int joint_key(parser *ps, const char *kb, const char *ke, const char *vb, const char *ve)
+{
+    jtmp *j = &ps->j[ps->cfg->n_joints - 1];
+    int k = find_key(joint_keys, K_COUNT, kb, ke);
+    const char *key;
+    double d = 0.0;
+    uint32_t u = 0u;
+    int rc = MDYN_OK;
+    if (k < 0) {
+        return fail(ps, ps->line, "unknown key '%.*s' in [joint %s]", (int)(ke - kb), kb,
+                    ps->cfg->joint_name[ps->cfg->n_joints - 1]);
+    }
+    key = joint_keys[k];
+    if ((j->set & (1u << (unsigned int)k)) != 0u) {
+        return fail(ps, ps->line, "'%s' given twice in [joint %s]", key, ps->cfg->joint_name[ps->cfg->n_joints - 1]);
+    }
+    j->set |= 1u << (unsigned int)k;
+    j->key_line[k] = ps->line;
+    switch (k) {
+    case K_PROTOCOL:
+        if (span_is(vb, ve, "mit")) {
+            j->protocol = MDYN_CAN_PROTO_MIT;
+        } else if (span_is(vb, ve, "mit-damiao")) {
+            j->protocol = MDYN_CAN_PROTO_MIT_DAMIAO;
+        } else if (span_is(vb, ve, "cia402")) {
+            j->protocol = MDYN_CAN_PROTO_CIA402;
+        } else if (span_is(vb, ve, "odrive")) {
+            j->protocol = MDYN_CAN_PROTO_ODRIVE;
+        } else {
+            rc = fail(ps, ps->line, "protocol: '%.*s' is not one of mit, mit-damiao, cia402, odrive",
+                      (int)(ve - vb), vb);
+        }
+        break;
+    case K_NODE_ID: rc = parse_uint(ps, vb, ve, key, MDYN_CAN_STD_ID_MAX, &j->node_id); break;
+    case K_REPLY_ID: rc = parse_uint(ps, vb, ve, key, MDYN_CAN_STD_ID_MAX, &j->reply_id); break;
+    case K_MOTOR:
+        if (name_ok(vb, ve) == 0) {
+            rc = fail(ps, ps->line, "motor: expected a name of 1 to 31 letters, digits, '-', '_' or '.'");
+        } else {
+            (void)copy_value(vb, ve, j->motor, sizeof(j->motor));
+        }
+        break;
+    case K_DIRECTION:
+        if (span_is(vb, ve, "1") || span_is(vb, ve, "+1")) {
+            j->direction = 1;
+        } else if (span_is(vb, ve, "-1")) {
+            j->direction = -1;
+        } else {
+            rc = fail(ps, ps->line, "direction: expected 1 or -1");
+        }
+        break;
+    case K_STALE: rc = parse_uint(ps, vb, ve, key, 600000000u, &j->stale); break;
+    case K_HEARTBEAT: rc = parse_uint(ps, vb, ve, key, 600000000u, &j->heartbeat); break;
+    case K_MODE:
+        rc = parse_uint(ps, vb, ve, key, 127u, &u);
+        if ((rc == MDYN_OK) && (u != 4u) && (u != 10u)) {
+            rc = fail(ps, ps->line, "cia402_mode: %lu is not a torque mode (4 = profile torque, 10 = CST)",
+                      (unsigned long)u);
+        }
+        j->mode = (int)u;
+        break;
+    default:
+        rc = parse_real(ps, vb, ve, key, &d);
+        if (rc == MDYN_OK) {
+            if ((k != K_ZERO) && !(d > 0.0)) {
+                rc = fail(ps, ps->line, "%s: must be greater than 0", key);
+            } else if (k == K_GEAR) {
+                j->gear = d;
+            } else if (k == K_ZERO) {
+                j->zero = d;
+            } else if (k == K_PSCALE) {
+                j->pscale = d;
+            } else if (k == K_VSCALE) {
+                j->vscale = d;
+            } else if (k == K_ENCODER) {
+                j->encoder = d;
+            } else if (k == K_RATED) {
+                j->rated = d;
+            } else {
+                j->tlimit = d;
+            }
+        }
+        break;
+    }
+    return rc;
+}
+
+static int section_header(parser *ps, const char *b, const char *e)
+{
+    mdyn_busconfig *c = ps->cfg;
+    const char *nb;
+    const char *ne;
+    size_t i;
+    /* b points after '[', e at ']' */
+    trim(&b, &e);
+    nb = b;
+    while ((nb < e) && (is_space(*nb) == 0)) {
+        nb++;
+    }
+    ne = e;
+    if (span_is(b, nb, "bus")) {
+        trim(&nb, &ne);
+        if (nb != ne) {
+            return fail(ps, ps->line, "[bus] takes no name");
+        }
+        if (ps->have_bus != 0) {
+            return fail(ps, ps->line, "a second [bus] section (one file describes one bus)");
+        }
+        ps->have_bus = 1;
+        ps->section = 1;
+        return MDYN_OK;
+    }
+    if (span_is(b, nb, "joint") || span_is(b, nb, "motor")) {
+        int joint = span_is(b, nb, "joint");
+        trim(&nb, &ne);
+        if (name_ok(nb, ne) == 0) {
+            return fail(ps, ps->line, "[%s NAME]: expected a name of 1 to 31 letters, digits, '-', '_' or '.'",
+                        (joint != 0) ? "joint" : "motor");
+        }
+        if (joint != 0) {
+            int k;
+            if (c->n_joints >= MDYN_JOINTBUS_MAX_JOINTS) {
+                return fail(ps, ps->line, "more than %d joints", MDYN_JOINTBUS_MAX_JOINTS);
+            }
+            for (k = 0; k < c->n_joints; k++) {
+                if (span_is(nb, ne, c->joint_name[k]) != 0) {
+                    return fail(ps, ps->line, "joint '%s' defined twice (first on line %lu)", c->joint_name[k],
+                                c->joint_line[k]);
+                }
+            }
+            (void)copy_value(nb, ne, c->joint_name[c->n_joints], MDYN_BUSCONFIG_NAME_MAX);
+            c->joint_line[c->n_joints] = ps->line;
+            c->n_joints++;
+            ps->section = 2;
+        } else {
+            if (c->n_motors >= MDYN_BUSCONFIG_MAX_MOTORS) {
+                return fail(ps, ps->line, "more than %u [motor] sections", (unsigned int)MDYN_BUSCONFIG_MAX_MOTORS);
+            }
+            for (i = 0u; i < c->n_motors; i++) {
+                if (span_is(nb, ne, c->motor_name[i]) != 0) {
+                    return fail(ps, ps->line, "motor '%s' defined twice", c->motor_name[i]);
+                }
+            }
+            (void)copy_value(nb, ne, c->motor_name[c->n_motors], MDYN_BUSCONFIG_NAME_MAX);
+            c->n_motors++;
+            ps->motor_set = 0u;
+            ps->section = 3;
+        }
+        return MDYN_OK;
+    }
+    return fail(ps, ps->line, "unknown section '[%.*s]' (expected [bus], [joint NAME] or [motor NAME])",
+                (int)(e - b), b);
+}
+
+static int end_motor(parser *ps)
+{
+    if ((ps->section == 3) && (ps->motor_set != 0x1Fu)) {
+        return fail(ps, ps->line, "[motor %s] needs all of p, v, t, kp, kd", ps->cfg->motor_name[ps->cfg->n_motors - 1u]);
+    }
+    return MDYN_OK;
+}
+
+static int handle_line(parser *ps, const char *b, const char *e)
+{
+    const char *p;
+    const char *eq;
+    int rc = MDYN_OK;
+    /* comments: '#' or ';' at the start or after blank */
+    for (p = b; p < e; p++) {
+        if (((*p == '#') || (*p == ';')) && ((p == b) || (is_space(p[-1]) != 0))) {
+            e = p;
+            break;
+        }
+    }
+    trim(&b, &e);
+    if (b == e) {
+        return MDYN_OK;
+    }
+    if (*b == '[') {
+        if (e[-1] != ']') {
+            return fail(ps, ps->line, "section header must end with ']'");
+        }
+        rc = end_motor(ps);
+        if (rc == MDYN_OK) {
+            rc = section_header(ps, &b[1], &e[-1]);
+        }
+        return rc;
+    }
+    eq = memchr(b, '=', (size_t)(e - b));
+    if (eq == NULL) {
+        return fail(ps, ps->line, "expected 'key = value' or a [section]");
+    }
+    {
+        const char *kb = b;
+        const char *ke = eq;
+        const char *vb = &eq[1];
+        const char *ve = e;
+        trim(&kb, &ke);
+        trim(&vb, &ve);
+        if (kb == ke) {
+            return fail(ps, ps->line, "missing key before '='");
+        }
+        if (vb == ve) {
+            return fail(ps, ps->line, "missing value after '%.*s ='", (int)(ke - kb), kb);
+        }
+        switch (ps->section) {
+        case 1: rc = bus_key(ps, kb, ke, vb, ve); break;
+        case 2: rc = joint_key(ps, kb, ke, vb, ve); break;
+        case 3: rc = motor_key(ps, kb, ke, vb, ve); break;
+        default: rc = fail(ps, ps->line, "'%.*s' outside a section (start with [bus])", (int)(ke - kb), kb); break;
+        }
+    }
+    return rc;
+}
+
+static int node_max(uint32_t protocol)
+{
+    int max = (int)MDYN_CAN_STD_ID_MAX;
+    if (protocol == MDYN_CAN_PROTO_ODRIVE) {
+        max = (int)MDYN_ODRIVE_NODE_MAX;
+    } else if (protocol == MDYN_CAN_PROTO_CIA402) {
+        max = (int)MDYN_CANOPEN_NODE_MAX;
+    } else {
+        /* MIT: an 11-bit ID */
+    }
+    return max;
+}
+
+/* Completes and checks joint i. */
+static int finish_joint(parser *ps, int i)
+{
+    mdyn_busconfig *c = ps->cfg;
+    jtmp *j = &ps->j[i];
+    mdyn_can_joint_config *jc = &c->joint[i];
+    unsigned long line = c->joint_line[i];
+    const char *name = c->joint_name[i];
+    int is_mit;
+    if ((j->set & (1u << K_PROTOCOL)) == 0u) {
+        return fail(ps, line, "joint '%s' has no protocol", name);
+    }
+    if ((j->set & (1u << K_NODE_ID)) == 0u) {
+        return fail(ps, line, "joint '%s' has no node_id", name);
+    }
+    if ((j->protocol != MDYN_CAN_PROTO_CIA402) || (j->node_id >= 1u)) {
+        if ((int)j->node_id > node_max(j->protocol)) {
+            return fail(ps, j->key_line[K_NODE_ID], "node_id %lu is above the protocol's maximum %d",
+                        (unsigned long)j->node_id, node_max(j->protocol));
+        }
+    } else {
+        return fail(ps, j->key_line[K_NODE_ID], "node_id of a CANopen drive must be 1 to 127");
+    }
+    if ((j->protocol == MDYN_CAN_PROTO_MIT) && (j->node_id == 0u)) {
+        return fail(ps, j->key_line[K_NODE_ID], "node_id of an MIT motor must be 1 to 0x7FF");
+    }
+    is_mit = ((j->protocol == MDYN_CAN_PROTO_MIT) || (j->protocol == MDYN_CAN_PROTO_MIT_DAMIAO)) ? 1 : 0;
+    if ((is_mit == 0) && ((j->set & ((1u << K_REPLY_ID) | (1u << K_MOTOR))) != 0u)) {
+        unsigned int k = ((j->set & (1u << K_REPLY_ID)) != 0u) ? K_REPLY_ID : K_MOTOR;
+        return fail(ps, j->key_line[k], "%s applies to MIT joints only", joint_keys[k]);
+    }
+    if ((j->protocol != MDYN_CAN_PROTO_CIA402) &&
+        ((j->set & ((1u << K_RATED) | (1u << K_MODE) | (1u << K_HEARTBEAT) | (1u << K_ENCODER))) != 0u)) {
+        unsigned int k = K_RATED;
+        if ((j->set & (1u << K_MODE)) != 0u) {
+            k = K_MODE;
+        } else if ((j->set & (1u << K_HEARTBEAT)) != 0u) {
+            k = K_HEARTBEAT;
+        } else if ((j->set & (1u << K_ENCODER)) != 0u) {
+            k = K_ENCODER;
+        } else {
+            /* rated_torque */
+        }
+        return fail(ps, j->key_line[k], "%s applies to cia402 joints only", joint_keys[k]);
+    }
+    if (mdyn_can_joint_config_default(jc, j->protocol, j->node_id) != MDYN_OK) {
+        return fail(ps, line, "joint '%s': no defaults for this protocol", name);
+    }
+    if ((j->set & (1u << K_REPLY_ID)) != 0u) {
+        jc->reply_id = (uint16_t)j->reply_id;
+    }
+    if ((j->set & (1u << K_MOTOR)) != 0u) {
+        const mdyn_mit_range *r = NULL;
+        size_t m;
+        for (m = 0u; (m < c->n_motors) && (r == NULL); m++) {
+            if (strcmp(c->motor_name[m], j->motor) == 0) {
+                r = &c->motor_range[m];
+            }
+        }
+        if (r == NULL) {
+            r = mdyn_mit_find_range(NULL, 0u, j->motor);
+        }
+        if (r == NULL) {
+            return fail(ps, j->key_line[K_MOTOR], "motor '%s' is neither built in nor a [motor] section", j->motor);
+        }
+        jc->mit_range = *r;
+    }
+    if ((j->set & (1u << K_DIRECTION)) != 0u) {
+        jc->direction = (int8_t)j->direction;
+    }
+    if ((j->set & (1u << K_GEAR)) != 0u) {
+        jc->gear_ratio = (mdyn_real)j->gear;
+    }
+    if ((j->set & (1u << K_ZERO)) != 0u) {
+        jc->zero_offset = (mdyn_real)j->zero;
+    }
+    if ((j->set & (1u << K_ENCODER)) != 0u) {
+        /* increments per motor turn: position and velocity in increments */
+        jc->position_scale = (mdyn_real)(6.283185307179586 / j->encoder);
+        jc->velocity_scale = (mdyn_real)(6.283185307179586 / j->encoder);
+    }
+    if ((j->set & (1u << K_PSCALE)) != 0u) {
+        jc->position_scale = (mdyn_real)j->pscale;
+    }
+    if ((j->set & (1u << K_VSCALE)) != 0u) {
+        jc->velocity_scale = (mdyn_real)j->vscale;
+    }
+    if ((j->set & (1u << K_RATED)) != 0u) {
+        jc->rated_torque = (mdyn_real)j->rated;
+    }
+    if ((j->set & (1u << K_TLIMIT)) != 0u) {
+        jc->torque_limit = (mdyn_real)j->tlimit;
+    }
+    if ((j->set & (1u << K_STALE)) != 0u) {
+        if (j->stale == 0u) {
+            return fail(ps, j->key_line[K_STALE], "stale_after_us must be greater than 0");
+        }
+        jc->stale_after_us = j->stale;
+    }
+    if ((j->set & (1u << K_HEARTBEAT)) != 0u) {
+        jc->heartbeat_timeout_us = j->heartbeat;
+    }
+    if ((j->set & (1u << K_MODE)) != 0u) {
+        jc->cia402_mode = (int8_t)j->mode;
+    }
+    if (mdyn_can_joint_config_check(jc) != MDYN_OK) {
+        return fail(ps, line, "joint '%s' is invalid as a whole (see mdyn_can_joint_config_check: scales, limits, ranges)",
+                    name);
+    }
+    return MDYN_OK;
+}
+
+int mdyn_busconfig_parse(const char *text, size_t n, const char *name, mdyn_busconfig *cfg,
+                         mdyn_busconfig_error *err)
+{
+    parser ps;
+    size_t pos = 0u;
+    int rc = MDYN_OK;
+    int i;
+    if ((cfg == NULL) || ((text == NULL) && (n > 0u))) {
+        return MDYN_ERR_NULL;
+    }
+    memset(cfg, 0, sizeof(*cfg));
+    memset(&ps, 0, sizeof(ps));
+    ps.name = (name != NULL) ? name : "bus configuration";
+    ps.err = err;
+    ps.cfg = cfg;
+    if (err != NULL) {
+        err->line = 0u;
+        err->message[0] = '\0';
+    }
+    cfg->error_frames = 1;
+    cfg->tx_retries = 3u;
+    cfg->tx_retry_wait_us = 200u;
+    cfg->poll_timeout_us = 1000u;
+    cfg->retry_us = 20000u;
+    cfg->sequence_timeout_us = 1000000u;
+    cfg->use_sync = 1;
+    while ((rc == MDYN_OK) && (pos < n)) {
+        const char *nl = memchr(&text[pos], '\n', n - pos);
+        size_t end = (nl != NULL) ? (size_t)(nl - text) : n;
+        ps.line++;
+        if ((end - pos) > MDYN_BUSCONFIG_LINE_MAX) {
+            rc = fail(&ps, ps.line, "line longer than %u characters", (unsigned int)MDYN_BUSCONFIG_LINE_MAX);
+        } else if (memchr(&text[pos], '\0', end - pos) != NULL) {
+            rc = fail(&ps, ps.line, "NUL byte in the line");
+        } else {
+            rc = handle_line(&ps, &text[pos], &text[end]);
+        }
+        pos = end + 1u;
+    }
+    if (rc == MDYN_OK) {
+        rc = end_motor(&ps);
+    }
+    if ((rc == MDYN_OK) && ((ps.bus_set & (1u << B_INTERFACE)) == 0u)) {
+        rc = fail(&ps, 0u, "no interface: a [bus] section with 'interface = NAME' is required");
+    }
+    if ((rc == MDYN_OK) && (cfg->n_joints == 0)) {
+        rc = fail(&ps, 0u, "no [joint NAME] section");
+    }
+    for (i = 0; (rc == MDYN_OK) && (i < cfg->n_joints); i++) {
+        rc = finish_joint(&ps, i);
+    }
+    if (rc != MDYN_OK) {
+        mdyn_busconfig_error keep;
+        if (err != NULL) {
+            keep = *err;
+        }
+        memset(cfg, 0, sizeof(*cfg));
+        if (err != NULL) {
+            *err = keep;
+        }
+    }
+    return rc;
+}
+
+int mdyn_busconfig_load(const char *path, char *buf, size_t size, mdyn_busconfig *cfg, mdyn_busconfig_error *err)
+{
+    FILE *f;
+    size_t n;
+    int rc;
+    if ((path == NULL) || (buf == NULL) || (cfg == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    f = fopen(path, "rb");
+    if (f == NULL) {
+        int e = errno;
+        if (err != NULL) {
+            err->line = 0u;
+            (void)snprintf(err->message, sizeof(err->message), "%s: cannot open: %s", path, strerror(e));
+        }
+        errno = e;
+        return MDYN_ERR_CAN_OS;
+    }
+    n = fread(buf, 1u, size, f);
+    if (ferror(f) != 0) {
+        int e = errno;
+        (void)fclose(f);
+        if (err != NULL) {
+            err->line = 0u;
+            (void)snprintf(err->message, sizeof(err->message), "%s: read error: %s", path, strerror(e));
+        }
+        errno = e;
+        return MDYN_ERR_CAN_OS;
+    }
+    if ((n == size) && (fgetc(f) != EOF)) {
+        (void)fclose(f);
+        if (err != NULL) {
+            err->line = 0u;
+            (void)snprintf(err->message, sizeof(err->message), "%s: larger than %lu bytes", path, (unsigned long)size);
+        }
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    (void)fclose(f);
+    rc = mdyn_busconfig_parse(buf, n, path, cfg, err);
+    return rc;
+}
+
+static int add_filter(mdyn_socketcan_filter *filters, size_t max, size_t *n, uint32_t id, uint32_t mask)
+{
+    size_t i;
+    for (i = 0u; i < *n; i++) {
+        if ((filters[i].id == id) && (filters[i].mask == mask)) {
+            return MDYN_OK;
+        }
+    }
+    if (*n >= max) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    filters[*n].id = id;
+    filters[*n].mask = mask;
+    filters[*n].flags = 0u;
+    (*n)++;
+    return MDYN_OK;
+}
+
+int mdyn_busconfig_socketcan_options(const mdyn_busconfig *cfg, mdyn_socketcan_options *opt,
+                                     mdyn_socketcan_filter *filters, size_t max)
+{
+    size_t n = 0u;
+    int i;
+    int rc = MDYN_OK;
+    if ((cfg == NULL) || (opt == NULL) || ((filters == NULL) && (max > 0u))) {
+        return MDYN_ERR_NULL;
+    }
+    mdyn_socketcan_options_init(opt, cfg->interface);
+    opt->want_fd = cfg->fd;
+    opt->err_mask = (cfg->error_frames != 0) ? MDYN_SOCKETCAN_ERR_DEFAULT : 0u;
+    opt->rcvbuf_bytes = cfg->rcvbuf_bytes;
+    opt->tx_retries = cfg->tx_retries;
+    opt->tx_retry_wait_us = cfg->tx_retry_wait_us;
+    for (i = 0; (rc == MDYN_OK) && (i < cfg->n_joints); i++) {
+        const mdyn_can_joint_config *j = &cfg->joint[i];
+        uint32_t node = j->node_id;
+        if (j->protocol == MDYN_CAN_PROTO_ODRIVE) {
+            rc = add_filter(filters, max, &n, node << 5, 0x7E0u);
+        } else if (j->protocol == MDYN_CAN_PROTO_CIA402) {
+            static const uint32_t bases[6] = {0x180u, 0x280u, 0x380u, 0x480u, 0x080u, 0x700u};
+            unsigned int b;
+            for (b = 0u; (rc == MDYN_OK) && (b < 6u); b++) {
+                rc = add_filter(filters, max, &n, bases[b] + node, 0u);
+            }
+        } else {
+            rc = add_filter(filters, max, &n, j->reply_id, 0u);
+        }
+    }
+    opt->filters = filters;
+    opt->n_filters = n;
+    return rc;
+}
+
+int mdyn_busconfig_jointbus(const mdyn_busconfig *cfg, mdyn_jointbus *bus, const mdyn_can_transport *transport,
+                            mdyn_busconfig_error *err)
+{
+    int rc;
+    if ((cfg == NULL) || (bus == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    rc = mdyn_jointbus_init(bus, cfg->joint, cfg->n_joints, transport);
+    if (rc == MDYN_OK) {
+        bus->retry_us = cfg->retry_us;
+        bus->sequence_timeout_us = cfg->sequence_timeout_us;
+        bus->use_sync = (uint8_t)((cfg->use_sync != 0) ? 1u : 0u);
+    } else if (err != NULL) {
+        err->line = 0u;
+        (void)snprintf(err->message, sizeof(err->message),
+                       "the joint bus refused the joints: %s (two joints on IDs it cannot tell apart?)",
+                       mdyn_can_strerror(rc));
+    }
+    return rc;
+}

@@ -1,0 +1,102 @@
+/*
+ * mdyn_simarm.h - a simulated arm driven by simulated MIT-mode actuators:
+ * the plant side of the gravity-compensation demo and of the end-to-end
+ * tests. It answers command frames as the MIT mini-cheetah firmware does
+ * (one reply per frame received, original layout: motor ID in byte 0, on
+ * the master ID), applies each actuator's own loop
+ *   tau = kp (p_des - q) + kd (v_des - qd) + t_ff,
+ * saturated to the actuator's torque limit, only in motor mode (enter /
+ * exit special frames) and only while commands keep coming (the firmware's
+ * watchdog: zero torque after watchdog_us without a command), and integrates
+ * the arm's forward dynamics at a fixed physics step with joint friction:
+ * viscous, and Coulomb friction as a velocity impulse bounded by
+ * dt * coulomb / M_jj per step, so that a joint sticks when the torque on it
+ * is below the Coulomb level and the integration stays stable at any step
+ * (the plant model's own friction terms are not used), and mechanical end
+ * stops at the model's position limits. Encoder quantisation
+ * comes from the reply's 16/12-bit fields.
+ *
+ * The physics clock starts at the first command frame (plus hold_us: the arm
+ * is held, as by a hand, and released then), so a slow start-up of the host
+ * or of an emulated machine, which translates code on first use, is not
+ * simulated as a free fall.
+ * Portable C (no OS): the host program virtual_arm wires it to SocketCAN.
+ */
+#ifndef MDYN_SIMARM_H
+#define MDYN_SIMARM_H
+
+#include <stdint.h>
+
+#include "mdyn/mdyn.h"
+#include "mdyn/mdyn_can.h"
+#include "mdyn/mdyn_can_mit.h"
+
+typedef struct mdyn_simarm_config {
+    mdyn_mit_range range;    /* every actuator's MIT ranges */
+    uint16_t first_motor_id; /* joint j is motor first_motor_id + j (default 1) */
+    uint16_t master_id;      /* replies' arbitration ID (default 0) */
+    uint32_t watchdog_us;    /* zero torque after this long without a command (default 25000) */
+    uint32_t physics_dt_us;  /* integration step (default 500: 2 kHz) */
+    mdyn_real torque_limit;  /* actuator saturation, Nm (default: the range's t_max) */
+    mdyn_real coulomb;       /* Coulomb friction of every joint, N m (default 0.2) */
+    mdyn_real viscous;       /* viscous friction of every joint, N m s/rad (default 0.05) */
+    uint32_t hold_us;        /* the arm is released this long after the first command (default 0) */
+} mdyn_simarm_config;
+
+typedef struct mdyn_simarm_stats {
+    uint32_t commands;       /* command frames applied */
+    uint32_t specials;       /* enter/exit/zero frames */
+    uint32_t ignored;        /* frames not for these motors, or malformed */
+    uint32_t replies;        /* replies produced */
+    uint32_t watchdog_trips; /* actuators that timed out (rising edges) */
+    uint32_t steps;          /* physics steps */
+} mdyn_simarm_stats;
+
+typedef struct mdyn_simarm {
+    const mdyn_model *model; /* the plant (its friction terms act) */
+    mdyn_simarm_config cfg;
+    mdyn_fd_data fd;
+    mdyn_mass_data mass;
+    mdyn_real q[MDYN_MAX_DOF];
+    mdyn_real qd[MDYN_MAX_DOF];
+    mdyn_real tau[MDYN_MAX_DOF]; /* torque applied in the last step */
+    mdyn_mit_command cmd[MDYN_MAX_DOF];
+    uint64_t cmd_us[MDYN_MAX_DOF]; /* time of the last command */
+    uint8_t motor_mode[MDYN_MAX_DOF];
+    uint8_t timed_out[MDYN_MAX_DOF];
+    uint8_t silent[MDYN_MAX_DOF]; /* 1: this actuator neither answers nor applies commands */
+    uint64_t t_us;                /* physics time */
+    uint64_t start_us;            /* physics time of the first command */
+    uint8_t running;              /* 1 once the first command arrived */
+    mdyn_simarm_stats stats;
+} mdyn_simarm;
+
+/* Defaults for the given range (see the field comments). void. */
+void mdyn_simarm_config_default(mdyn_simarm_config *cfg, const mdyn_mit_range *range);
+
+/*
+ * Starts the simulation at rest at q0 (model->n entries; NULL = zeros).
+ * MDYN_OK; MDYN_ERR_NULL; MDYN_ERR_BAD_ARG (dt 0, motor IDs beyond 0x7FF);
+ * MDYN_ERR_CAN_BAD_CONFIG (range); the model's check code;
+ * MDYN_ERR_NONFINITE_Q.
+ */
+int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simarm_config *cfg,
+                     const mdyn_real *q0);
+
+/*
+ * Hands one received frame to the actuators at now_us (advance the physics
+ * to now_us first). Returns 1 with *reply filled when the addressed actuator
+ * answers, 0 when nothing is to be sent (another ID, a silent actuator, a
+ * malformed frame: counted), or MDYN_ERR_NULL.
+ */
+int mdyn_simarm_handle_frame(mdyn_simarm *sim, const mdyn_can_frame *f, uint64_t now_us,
+                             mdyn_can_frame *reply);
+
+/*
+ * Integrates the arm up to now_us in physics_dt_us steps (nothing before
+ * the first command). MDYN_OK or the code of the forward dynamics or mass
+ * matrix (the state is then left at the last good step).
+ */
+int mdyn_simarm_advance(mdyn_simarm *sim, uint64_t now_us);
+
+#endif /* MDYN_SIMARM_H */

@@ -1,0 +1,229 @@
+/*
+ * simarm.c - simulated MIT-mode actuators on a simulated arm.
+ */
+#include <stddef.h>
+
+#include "mdyn/mdyn_simarm.h"
+
+#define ZERO MDYN_REAL_C(0.0)
+
+void mdyn_simarm_config_default(mdyn_simarm_config *cfg, const mdyn_mit_range *range)
+{
+    cfg->range = *range;
+    cfg->first_motor_id = 1U;
+    cfg->master_id = 0U;
+    cfg->watchdog_us = 25000U;
+    cfg->physics_dt_us = 500U;
+    cfg->torque_limit = range->t_max;
+    cfg->coulomb = MDYN_REAL_C(0.2);
+    cfg->viscous = MDYN_REAL_C(0.05);
+    cfg->hold_us = 0U;
+}
+
+int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simarm_config *cfg,
+                     const mdyn_real *q0)
+{
+    int rc;
+    int j;
+    if ((sim == NULL) || (model == NULL) || (cfg == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    rc = mdyn_model_check(model);
+    if (rc != MDYN_OK) {
+        return rc;
+    }
+    if (mdyn_mit_range_check(&cfg->range) != MDYN_OK) {
+        return MDYN_ERR_CAN_BAD_CONFIG;
+    }
+    if ((cfg->physics_dt_us == 0U) || (((uint32_t)cfg->first_motor_id + (uint32_t)model->n) > 0x800U) ||
+        (cfg->master_id > 0x7FFU) || !(cfg->torque_limit > ZERO) || !(cfg->coulomb >= ZERO) ||
+        !(cfg->viscous >= ZERO)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    for (j = 0; (q0 != NULL) && (j < model->n); ++j) {
+        if (!mdyn_isfinite(q0[j])) {
+            return MDYN_ERR_NONFINITE_Q;
+        }
+    }
+    sim->model = model;
+    sim->cfg = *cfg;
+    for (j = 0; j < MDYN_MAX_DOF; ++j) {
+        sim->q[j] = ((q0 != NULL) && (j < model->n)) ? q0[j] : ZERO;
+        sim->qd[j] = ZERO;
+        sim->tau[j] = ZERO;
+        sim->cmd[j].p = ZERO;
+        sim->cmd[j].v = ZERO;
+        sim->cmd[j].kp = ZERO;
+        sim->cmd[j].kd = ZERO;
+        sim->cmd[j].t = ZERO;
+        sim->cmd_us[j] = 0U;
+        sim->motor_mode[j] = 0U;
+        sim->timed_out[j] = 0U;
+        sim->silent[j] = 0U;
+    }
+    sim->t_us = 0U;
+    sim->start_us = 0U;
+    sim->running = 0U;
+    sim->stats.commands = 0U;
+    sim->stats.specials = 0U;
+    sim->stats.ignored = 0U;
+    sim->stats.replies = 0U;
+    sim->stats.watchdog_trips = 0U;
+    sim->stats.steps = 0U;
+    return MDYN_OK;
+}
+
+int mdyn_simarm_handle_frame(mdyn_simarm *sim, const mdyn_can_frame *f, uint64_t now_us,
+                             mdyn_can_frame *reply)
+{
+    int j;
+    int kind;
+    int answer = 0;
+    if ((sim == NULL) || (f == NULL) || (reply == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    j = (int)f->id - (int)sim->cfg.first_motor_id;
+    if ((f->flags != 0U) || (j < 0) || (j >= sim->model->n) || (sim->silent[j] != 0U)) {
+        sim->stats.ignored++;
+        return 0;
+    }
+    kind = mdyn_mit_special_kind(f);
+    if (kind > 0) {
+        sim->stats.specials++;
+        if (kind == (int)MDYN_MIT_SPECIAL_ENTER) {
+            sim->motor_mode[j] = 1U;
+        } else if (kind == (int)MDYN_MIT_SPECIAL_EXIT) {
+            sim->motor_mode[j] = 0U;
+        } else {
+            /* set zero: the simulated encoder is absolute; acknowledged only */
+        }
+        answer = 1;
+    } else if (mdyn_mit_decode_command(&sim->cfg.range, f, &sim->cmd[j]) == MDYN_OK) {
+        sim->stats.commands++;
+        sim->cmd_us[j] = now_us;
+        sim->timed_out[j] = 0U;
+        if (sim->running == 0U) {
+            sim->running = 1U; /* the physics clock starts with the first command */
+            sim->t_us = now_us + sim->cfg.hold_us;
+            sim->start_us = sim->t_us;
+        }
+        answer = 1;
+    } else {
+        sim->stats.ignored++;
+    }
+    if (answer != 0) {
+        mdyn_mit_reply r;
+        r.motor_id = (uint8_t)f->id;
+        r.error = 0U;
+        r.has_voltage = 0U;
+        r.voltage_raw = 0U;
+        r.has_temperatures = 0U;
+        r.temp_mos = 0U;
+        r.temp_rotor = 0U;
+        r.p_raw = 0U;
+        r.v_raw = 0U;
+        r.t_raw = 0U;
+        r.p = sim->q[j];
+        r.v = sim->qd[j];
+        r.t = sim->tau[j];
+        if (mdyn_mit_encode_reply(&sim->cfg.range, MDYN_MIT_REPLY_ORIGINAL, sim->cfg.master_id, &r, reply) ==
+            MDYN_OK) {
+            sim->stats.replies++;
+        } else {
+            answer = 0;
+        }
+    }
+    return answer;
+}
+
+/* The actuators' torques for the current state and commands. */
+static void actuator_torques(mdyn_simarm *sim)
+{
+    const mdyn_real lim = sim->cfg.torque_limit;
+    int j;
+    for (j = 0; j < sim->model->n; ++j) {
+        const mdyn_mit_command *c = &sim->cmd[j];
+        mdyn_real t = ZERO;
+        /* a command stamped after the physics time is fresh (no unsigned wrap) */
+        const int alive = ((sim->cmd_us[j] >= sim->t_us) ||
+                           ((sim->t_us - sim->cmd_us[j]) <= (uint64_t)sim->cfg.watchdog_us))
+                              ? 1
+                              : 0;
+        if ((alive == 0) && (sim->timed_out[j] == 0U) && (sim->cmd_us[j] != 0U)) {
+            sim->timed_out[j] = 1U;
+            sim->stats.watchdog_trips++;
+        }
+        if ((sim->motor_mode[j] != 0U) && (alive != 0) && (sim->silent[j] == 0U)) {
+            t = mdyn_madd(mdyn_madd(c->t, c->kp, mdyn_sub(c->p, sim->q[j])), c->kd,
+                          mdyn_sub(c->v, sim->qd[j]));
+        }
+        if (t > lim) {
+            t = lim;
+        }
+        if (t < -lim) {
+            t = -lim;
+        }
+        sim->tau[j] = t;
+    }
+}
+
+/* One step of dt: symplectic Euler with viscous friction in the torque and
+ * Coulomb friction as a bounded velocity impulse per joint. */
+static int physics_step(mdyn_simarm *sim, mdyn_real dt)
+{
+    const int n = sim->model->n;
+    mdyn_real net[MDYN_MAX_DOF];
+    mdyn_real qdd[MDYN_MAX_DOF];
+    mdyn_real M[MDYN_MAX_DOF * MDYN_MAX_DOF];
+    int rc;
+    int j;
+    for (j = 0; j < MDYN_MAX_DOF; ++j) {
+        net[j] = (j < n) ? mdyn_msub(sim->tau[j], sim->cfg.viscous, sim->qd[j]) : ZERO;
+    }
+    rc = mdyn_forward_dynamics(sim->model, &sim->fd, sim->q, sim->qd, net, NULL, qdd);
+    if (rc == MDYN_OK) {
+        rc = mdyn_mass_matrix(sim->model, &sim->mass, sim->q, M);
+    }
+    for (j = 0; (j < n) && (rc == MDYN_OK); ++j) {
+        const mdyn_real v = mdyn_madd(sim->qd[j], dt, qdd[j]);
+        const mdyn_real dv = mdyn_mul(mdyn_mul(dt, sim->cfg.coulomb), mdyn_recip(M[(j * n) + j]));
+        mdyn_real vn = ZERO;
+        if (v > dv) {
+            vn = mdyn_sub(v, dv);
+        } else if (v < -dv) {
+            vn = mdyn_add(v, dv);
+        } else {
+            /* sticks: the Coulomb impulse can stop the joint within the step */
+        }
+        sim->qd[j] = vn;
+        sim->q[j] = mdyn_madd(sim->q[j], dt, vn);
+        /* Mechanical end stops at the model's position limits: the joint
+         * stops there (an inelastic impact). */
+        if (sim->q[j] < sim->model->joint[j].q_min) {
+            sim->q[j] = sim->model->joint[j].q_min;
+            sim->qd[j] = ZERO;
+        }
+        if (sim->q[j] > sim->model->joint[j].q_max) {
+            sim->q[j] = sim->model->joint[j].q_max;
+            sim->qd[j] = ZERO;
+        }
+    }
+    return rc;
+}
+
+int mdyn_simarm_advance(mdyn_simarm *sim, uint64_t now_us)
+{
+    mdyn_real dt;
+    int rc = MDYN_OK;
+    if (sim == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    dt = mdyn_mul((mdyn_real)sim->cfg.physics_dt_us, MDYN_REAL_C(1.0e-6));
+    while ((sim->running != 0U) && ((sim->t_us + sim->cfg.physics_dt_us) <= now_us) && (rc == MDYN_OK)) {
+        actuator_torques(sim);
+        rc = physics_step(sim, dt);
+        sim->t_us += sim->cfg.physics_dt_us;
+        sim->stats.steps++;
+    }
+    return rc;
+}

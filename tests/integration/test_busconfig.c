@@ -1,0 +1,198 @@
+/*
+ * test_busconfig.c - the bus configuration parser on the host: a complete
+ * file with every protocol, the defaults it fills in, the socket filters it
+ * derives, and one error per rule with the line it must name.
+ */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+#include <cmocka.h>
+
+#include "mdyn/mdyn_busconfig.h"
+
+static mdyn_busconfig cfg;
+
+static const char good[] = "# a bus\n"
+                           "[bus]\n"
+                           "interface = can0   # the adapter\n"
+                           "fd = yes\n"
+                           "bitrate = 1000000\n"
+                           "tx_retries = 5\n"
+                           "[joint hip]\n"
+                           "protocol = mit\n"
+                           "node_id = 0x01\n"
+                           "reply_id = 0x11\n"
+                           "motor = mine\n"
+                           "gear_ratio = 6\n"
+                           "direction = -1\n"
+                           "zero_offset = 0.25\n"
+                           "torque_limit = 20\n"
+                           "[joint knee]\n"
+                           "protocol = odrive\n"
+                           "node_id = 3\n"
+                           "torque_limit = 2\n"
+                           "[joint ankle]\n"
+                           "protocol = cia402\n"
+                           "node_id = 4\n"
+                           "rated_torque = 2.5\n"
+                           "encoder_counts = 4096\n"
+                           "torque_limit = 5\n"
+                           "[motor mine]\n"
+                           "p = -12.5 12.5\n"
+                           "v = -30 30\n"
+                           "t = -10 10\n"
+                           "kp = 0 500\n"
+                           "kd = 0 5\n";
+
+static void test_good(void **state)
+{
+    mdyn_busconfig_error err;
+    mdyn_socketcan_filter f[16];
+    mdyn_socketcan_options o;
+    int rc;
+    (void)state;
+    rc = mdyn_busconfig_parse(good, sizeof(good) - 1u, "good.conf", &cfg, &err);
+    if (rc != MDYN_OK) {
+        print_error("%s\n", err.message);
+    }
+    assert_int_equal(rc, MDYN_OK);
+    assert_string_equal(cfg.interface, "can0");
+    assert_int_equal(cfg.fd, 1);
+    assert_int_equal(cfg.bitrate, 1000000u);
+    assert_int_equal(cfg.tx_retries, 5u);
+    assert_int_equal(cfg.n_joints, 3);
+    assert_string_equal(cfg.joint_name[1], "knee");
+    assert_int_equal(cfg.joint_line[2], 20u);
+    assert_int_equal(cfg.joint[0].protocol, MDYN_CAN_PROTO_MIT);
+    assert_int_equal(cfg.joint[0].node_id, 1u);
+    assert_int_equal(cfg.joint[0].reply_id, 0x11u);
+    assert_int_equal(cfg.joint[0].direction, -1);
+    assert_true(cfg.joint[0].gear_ratio == (mdyn_real)6.0);
+    assert_true(cfg.joint[0].zero_offset == (mdyn_real)0.25);
+    assert_true(cfg.joint[0].mit_range.v_max == (mdyn_real)30.0);
+    assert_true(cfg.joint[0].mit_range.t_min == (mdyn_real)-10.0);
+    assert_int_equal(cfg.joint[1].protocol, MDYN_CAN_PROTO_ODRIVE);
+    assert_true(cfg.joint[1].torque_limit == (mdyn_real)2.0);
+    assert_int_equal(cfg.joint[2].protocol, MDYN_CAN_PROTO_CIA402);
+    assert_true(cfg.joint[2].rated_torque == (mdyn_real)2.5);
+    assert_true(cfg.joint[2].position_scale == (mdyn_real)(6.283185307179586 / 4096.0));
+    assert_int_equal(mdyn_busconfig_socketcan_options(&cfg, &o, f, 16u), MDYN_OK);
+    assert_string_equal(o.ifname, "can0");
+    assert_int_equal(o.want_fd, 1);
+    assert_int_equal(o.n_filters, 1u + 1u + 6u);
+    assert_int_equal(f[0].id, 0x11u);
+    assert_int_equal(f[1].id, 3u << 5);
+    assert_int_equal(f[1].mask, 0x7E0u);
+    assert_int_equal(f[2].id, 0x184u);
+    assert_int_equal(f[7].id, 0x704u);
+    assert_int_equal(mdyn_busconfig_socketcan_options(&cfg, &o, f, 3u), MDYN_ERR_CAN_BAD_CONFIG);
+}
+
+/* Replaces line `line` (1-based) of the good file by `text` and expects an
+ * error naming line `expect_line` with `words` in it. */
+static void bad(int line, const char *text, unsigned long expect_line, const char *words)
+{
+    char buf[2048];
+    mdyn_busconfig_error err;
+    const char *p = good;
+    size_t n = 0u;
+    int l = 1;
+    while (*p != '\0') {
+        const char *nl = strchr(p, '\n');
+        size_t len = (size_t)(nl - p) + 1u;
+        if (l == line) {
+            n += (size_t)sprintf(&buf[n], "%s\n", text);
+        } else {
+            memcpy(&buf[n], p, len);
+            n += len;
+        }
+        p = nl + 1;
+        l++;
+    }
+    assert_int_equal(mdyn_busconfig_parse(buf, n, "f.conf", &cfg, &err), MDYN_ERR_CAN_BAD_CONFIG);
+    if ((err.line != expect_line) || (strstr(err.message, words) == NULL)) {
+        print_error("line %d '%s': got line %lu '%s'\n", line, text, err.line, err.message);
+    }
+    assert_int_equal(err.line, expect_line);
+    assert_non_null(strstr(err.message, words));
+    assert_int_equal(cfg.n_joints, 0);
+}
+
+static void test_errors(void **state)
+{
+    (void)state;
+    bad(1, "interface = x", 1u, "outside a section");
+    bad(2, "[buss]", 2u, "unknown section");
+    bad(2, "[bus", 2u, "end with ']'");
+    bad(3, "interface can0", 3u, "key = value");
+    bad(3, "interface = ", 3u, "missing value");
+    bad(3, "= can0", 3u, "missing key");
+    bad(3, "interface = a-very-long-interface", 3u, "1 to 15");
+    bad(3, "# no interface", 0u, "no interface");
+    bad(4, "fd = maybe", 4u, "yes or no");
+    bad(5, "bitrate = -1", 5u, "without sign");
+    bad(5, "bitrate = 9000000", 5u, "maximum");
+    bad(5, "bitrate = 1e6", 5u, "not an integer");
+    bad(6, "tx_retry = 5", 6u, "unknown key");
+    bad(6, "fd = no", 6u, "given twice");
+    bad(7, "[joint]", 7u, "expected a name");
+    bad(7, "[joint knee]", 16u, "defined twice");
+    bad(8, "protocol = canopen", 8u, "not one of");
+    bad(8, "# no protocol", 7u, "no protocol");
+    bad(9, "node_id = 0", 9u, "1 to 0x7FF");
+    bad(9, "# no node", 7u, "no node_id");
+    bad(11, "motor = nonesuch", 11u, "neither built in");
+    bad(12, "gear_ratio = 0", 12u, "greater than 0");
+    bad(12, "gear_ratio = abc", 12u, "not a number");
+    bad(12, "gear_ratio = nan", 12u, "out of range");
+    bad(13, "direction = 2", 13u, "1 or -1");
+    bad(18, "node_id = 64", 18u, "maximum 63");
+    bad(19, "reply_id = 5", 19u, "MIT joints only");
+    bad(19, "rated_torque = 1", 19u, "cia402 joints only");
+    bad(22, "node_id = 128", 22u, "maximum 127");
+    bad(24, "cia402_mode = 8", 24u, "not a torque mode");
+    bad(26, "[motor]", 26u, "expected a name");
+    bad(27, "p = 12.5 -12.5", 27u, "MIN must be below MAX");
+    bad(27, "p = 1", 27u, "two numbers");
+    bad(31, "# no kd", 31u, "needs all of");
+    bad(31, "x = 1 2", 31u, "unknown key");
+}
+
+static void test_structure(void **state)
+{
+    mdyn_busconfig_error err;
+    char big[300];
+    static const char nojoint[] = "[bus]\ninterface = can0\n";
+    static const char twobus[] = "[bus]\ninterface = can0\n[bus]\n";
+    static const char nul[] = "[bus]\ninterface = can0\n\0\n";
+    (void)state;
+    assert_int_equal(mdyn_busconfig_parse(nojoint, sizeof(nojoint) - 1u, "a", &cfg, &err), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_string_equal(err.message, "a: no [joint NAME] section");
+    assert_int_equal(mdyn_busconfig_parse(twobus, sizeof(twobus) - 1u, "a", &cfg, &err), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_string_equal(err.message, "a:3: a second [bus] section (one file describes one bus)");
+    assert_int_equal(mdyn_busconfig_parse(nul, sizeof(nul) - 1u, "a", &cfg, &err), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_int_equal(err.line, 3u);
+    memset(big, 'x', sizeof(big));
+    assert_int_equal(mdyn_busconfig_parse(big, sizeof(big), "a", &cfg, &err), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_non_null(strstr(err.message, "longer than"));
+    assert_int_equal(mdyn_busconfig_parse(NULL, 0u, "a", NULL, &err), MDYN_ERR_NULL);
+    {
+        char buf[4096];
+        assert_int_equal(mdyn_busconfig_load("/nonexistent/bus.conf", buf, sizeof(buf), &cfg, &err), MDYN_ERR_CAN_OS);
+        assert_non_null(strstr(err.message, "cannot open"));
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_good),
+        cmocka_unit_test(test_errors),
+        cmocka_unit_test(test_structure),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

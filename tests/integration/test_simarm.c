@@ -1,0 +1,239 @@
+/*
+ * test_simarm.c - the simulated MIT-mode arm, and the whole loop without a
+ * kernel: simulated actuators <-> joint bus <-> gravity compensation over an
+ * in-memory bus, in simulated time. Checks the firmware-like behaviour
+ * (one reply per frame, motor mode, watchdog, saturation) and that the
+ * compensated arm holds its pose while the uncompensated one falls.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "test_util.h"
+#include "mdyn/mdyn_models.h"
+#include "mdyn/mdyn_gravcomp.h"
+#include "mdyn/mdyn_simarm.h"
+
+#define QUEUE 256
+
+/* Two queues: host -> arm and arm -> host. */
+typedef struct queue {
+    mdyn_can_frame f[QUEUE];
+    int head, tail;
+} queue;
+
+static queue to_arm, to_host;
+static uint64_t clock_us;
+
+static void q_push(queue *q, const mdyn_can_frame *f)
+{
+    assert_true(q->tail - q->head < QUEUE);
+    q->f[q->tail % QUEUE] = *f;
+    q->f[q->tail % QUEUE].timestamp_us = clock_us;
+    q->tail++;
+}
+
+static int q_pop(queue *q, mdyn_can_frame *f)
+{
+    if (q->head == q->tail) return 0;
+    *f = q->f[q->head % QUEUE];
+    q->head++;
+    return 1;
+}
+
+static int host_send(void *ctx, const mdyn_can_frame *f)
+{
+    (void)ctx;
+    q_push(&to_arm, f);
+    return MDYN_OK;
+}
+
+static int host_receive(void *ctx, mdyn_can_frame *f, uint32_t timeout_us)
+{
+    (void)ctx;
+    (void)timeout_us;
+    return q_pop(&to_host, f);
+}
+
+static uint64_t host_now(void *ctx)
+{
+    (void)ctx;
+    return clock_us;
+}
+
+static const mdyn_can_transport host_tr = {NULL, host_send, host_receive, host_now};
+
+static mdyn_model plant, ctl_model;
+static mdyn_simarm sim;
+static mdyn_can_joint_config joints[MDYN_MAX_DOF];
+static mdyn_jointbus bus;
+static mdyn_gravcomp gc;
+
+/* The arm handles what the host sent, then physics runs to now. */
+static void arm_side(void)
+{
+    mdyn_can_frame f, reply;
+    while (q_pop(&to_arm, &f)) {
+        (void)mdyn_simarm_advance(&sim, clock_us);
+        if (mdyn_simarm_handle_frame(&sim, &f, clock_us, &reply) == 1) q_push(&to_host, &reply);
+    }
+    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+}
+
+static void setup_loop(const char *robot, const mdyn_real *q0, mdyn_real t_max)
+{
+    mdyn_simarm_config scfg;
+    mdyn_gravcomp_config gcfg;
+    mdyn_mit_range range = *mdyn_mit_find_range(NULL, 0, "ak80-9");
+    int j;
+    memset(&to_arm, 0, sizeof to_arm);
+    memset(&to_host, 0, sizeof to_host);
+    clock_us = 1000000u;
+    range.t_min = -t_max;
+    range.t_max = t_max;
+    assert_int_equal(mdyn_model_by_name(robot, &plant), MDYN_OK);
+    assert_int_equal(mdyn_model_by_name(robot, &ctl_model), MDYN_OK);
+    for (j = 0; j < plant.n; ++j) {
+        assert_int_equal(mdyn_can_joint_config_default(&joints[j], MDYN_CAN_PROTO_MIT, (uint32_t)(j + 1)), MDYN_OK);
+        joints[j].mit_range = range;
+        joints[j].torque_limit = t_max;
+        joints[j].stale_after_us = 20000u;
+    }
+    mdyn_simarm_config_default(&scfg, &range);
+    /* Geared joints: Coulomb 0.2 N m, viscous 0.05 N m s/rad (the defaults). */
+    assert_int_equal(mdyn_simarm_init(&sim, &plant, &scfg, q0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_init(&bus, joints, plant.n, &host_tr), MDYN_OK);
+    mdyn_gravcomp_config_default(&gcfg);
+    gcfg.auto_resume = 1;
+    gcfg.resume_after_us = 5000u;
+    assert_int_equal(mdyn_gravcomp_init(&gc, &ctl_model, &bus, &gcfg), MDYN_OK);
+    /* Switch on: enable the drives and wait for their state before the
+     * first torque command, as the gravcomp program does. */
+    assert_int_equal(mdyn_jointbus_enable(&bus, -1, clock_us), MDYN_OK);
+    for (j = 0; j < 50 && mdyn_gravcomp_clear_fault(&gc, clock_us) != MDYN_OK; ++j) {
+        clock_us += 1000u;
+        (void)mdyn_jointbus_service(&bus, clock_us);
+        arm_side();
+        (void)mdyn_jointbus_poll(&bus, 0, 256);
+    }
+    assert_int_equal((int)gc.fault, 0);
+    assert_int_equal((int)sim.running, 0); /* no torque command yet: the arm is still held */
+}
+
+/* Runs the loop for `seconds` at 1 kHz; returns the largest |q - q0|. */
+static double run_loop(double seconds, const mdyn_real *q0, int compensate)
+{
+    double worst = 0.0;
+    const long cycles = (long)(seconds * 1000.0);
+    long c;
+    int j;
+    for (c = 0; c < cycles; ++c) {
+        clock_us += 1000u;
+        arm_side();
+        (void)mdyn_jointbus_poll(&bus, 0, 256);
+        (void)mdyn_jointbus_service(&bus, clock_us);
+        if (compensate) {
+            (void)mdyn_gravcomp_step(&gc, clock_us);
+        } else {
+            mdyn_real zeros[MDYN_MAX_DOF] = {0};
+            (void)mdyn_jointbus_send_torques(&bus, zeros);
+        }
+        for (j = 0; j < plant.n; ++j) {
+            const double d = fabs((double)sim.q[j] - (double)q0[j]);
+            if (d > worst) worst = d;
+        }
+    }
+    return worst;
+}
+
+static const mdyn_real panda_q0[7] = {(mdyn_real)0.3, (mdyn_real)-0.4, (mdyn_real)0.2, (mdyn_real)-2.0,
+                                      (mdyn_real)0.3, (mdyn_real)1.6, (mdyn_real)0.5};
+
+static void test_compensated_arm_holds(void **state)
+{
+    double drift;
+    (void)state;
+    setup_loop("panda", panda_q0, (mdyn_real)60.0);
+    drift = run_loop(3.0, panda_q0, 1);
+    print_message("panda, 3 s at 1 kHz, compensated: max drift %.5f rad\n", drift);
+    assert_true(drift < 0.01);
+    assert_int_equal((int)sim.stats.watchdog_trips, 0);
+    assert_true(sim.stats.replies >= sim.stats.commands);
+}
+
+static void test_wrong_model_drifts(void **state)
+{
+    /* The check above is meaningful: a controller whose gravity is 5 % low
+     * leaves torque errors above the 0.2 N m Coulomb friction, and the arm
+     * drifts. */
+    mdyn_real g[3];
+    double drift;
+    int k;
+    (void)state;
+    setup_loop("panda", panda_q0, (mdyn_real)60.0);
+    for (k = 0; k < 3; ++k) g[k] = (mdyn_real)(0.95 * (double)ctl_model.gravity[k]);
+    assert_int_equal(mdyn_model_set_gravity(&ctl_model, g), MDYN_OK);
+    drift = run_loop(3.0, panda_q0, 1);
+    print_message("panda, 3 s, controller gravity 5 %% low: drift %.4f rad\n", drift);
+    assert_true(drift > 0.05);
+}
+
+static void test_uncompensated_arm_falls(void **state)
+{
+    double fall;
+    (void)state;
+    setup_loop("panda", panda_q0, (mdyn_real)60.0);
+    fall = run_loop(1.0, panda_q0, 0);
+    print_message("panda, 1 s without compensation: falls %.3f rad\n", fall);
+    assert_true(fall > 0.05);
+}
+
+static void test_watchdog_and_motor_mode(void **state)
+{
+    mdyn_can_frame cmd, reply;
+    mdyn_mit_command c = {0, 0, 0, 0, (mdyn_real)5.0};
+    (void)state;
+    setup_loop("mit_arm3", NULL, (mdyn_real)18.0);
+    /* Out of motor mode: a command is answered but applies no torque. */
+    assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_EXIT, &cmd), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    assert_int_equal(mdyn_mit_encode_command(&sim.cfg.range, 1, &c, &cmd, NULL), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    clock_us += 1000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_true(sim.tau[0] == 0);
+    /* Enter motor mode, command again: torque applied (within saturation). */
+    assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_ENTER, &cmd), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    assert_int_equal(mdyn_mit_encode_command(&sim.cfg.range, 1, &c, &cmd, NULL), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    clock_us += 1000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_true(fabs((double)sim.tau[0] - 5.0) < 0.01);
+    /* Commands stop: after the 25 ms watchdog the torque is zero. */
+    clock_us += 30000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_true(sim.tau[0] == 0);
+    assert_int_equal((int)sim.stats.watchdog_trips, 1);
+    /* Foreign IDs and silent actuators get no answer. */
+    cmd.id = 0x55;
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 0);
+    sim.silent[1] = 1;
+    cmd.id = 2;
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_compensated_arm_holds),
+        cmocka_unit_test(test_wrong_model_drifts),
+        cmocka_unit_test(test_uncompensated_arm_falls),
+        cmocka_unit_test(test_watchdog_and_motor_mode),
+    };
+    return cmocka_run_group_tests_name("simarm", tests, NULL, NULL);
+}

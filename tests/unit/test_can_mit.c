@@ -1,0 +1,502 @@
+/*
+ * test_can_mit.c - the MIT mode codec: bit-exact command frames for values
+ * worked out by hand from the layout, clamping, special frames, reply
+ * parsing (original DLC 6/7, Damiao), every malformed-frame path, round
+ * trips within one quantum, the range table.
+ */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <math.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "mdyn/mdyn_can_mit.h"
+#include "test_util.h"
+#include "test_can_util.h"
+
+#if MDYN_SCALAR_IS_DOUBLE
+#define TOL 1e-9
+#else
+#define TOL 5e-5 /* a few float ulps of values up to 76 */
+#endif
+
+static const mdyn_mit_range *range_of(const char *name)
+{
+    const mdyn_mit_range *r = mdyn_mit_find_range(NULL, 0, name);
+    assert_non_null(r);
+    return r;
+}
+
+static void expect_near(double got, double want, double tol, const char *what)
+{
+    if (!(fabs(got - want) <= tol)) {
+        print_error("%s: got %.12g want %.12g (tol %g)\n", what, got, want, tol);
+        fail();
+    }
+}
+
+/*
+ * All zero on "mit-original" (P +-12.5, V +-65, KP 0..500, KD 0..5, T +-18):
+ *   p  = trunc((0 + 12.5) * 65535 / 25) = trunc(32767.5) = 32767 = 0x7FFF
+ *   v  = trunc((0 + 65) * 4095 / 130)   = trunc(2047.5)  = 2047  = 0x7FF
+ *   kp = 0, kd = 0
+ *   t  = trunc((0 + 18) * 4095 / 36)    = trunc(2047.5)  = 2047  = 0x7FF
+ * bytes: 7F FF | v>>4 = 7F | (v&F)<<4 | kp>>8 = F0 | 00 | kd>>4 = 00 |
+ *        (kd&F)<<4 | t>>8 = 07 | t&FF = FF
+ */
+static void test_command_zero(void **state)
+{
+    static const uint8_t want[8] = {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF};
+    mdyn_mit_command c = {0, 0, 0, 0, 0};
+    mdyn_can_frame f;
+    uint32_t mask = 99;
+    (void)state;
+    assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 1, &c, &f, &mask), MDYN_OK);
+    tc_expect_frame(&f, 1, 0, 8, want, "zero command");
+    assert_int_equal(mask, 0);
+}
+
+/*
+ * p = 1, v = -2, kp = 50, kd = 1, t = 3 on "mit-original", motor 0x23:
+ *   p  = trunc(13.5 * 65535 / 25) = trunc(35388.9) = 35388 = 0x8A3C
+ *   v  = trunc(63 * 4095 / 130)   = trunc(1984.5)  = 1984  = 0x7C0
+ *   kp = trunc(50 * 4095 / 500)   = trunc(409.5)   = 409   = 0x199
+ *   kd = trunc(1 * 4095 / 5)      = 819            = 0x333
+ *   t  = trunc(21 * 4095 / 36)    = trunc(2388.75) = 2388  = 0x954
+ * bytes: 8A 3C | 7C | 0<<4 | 1 = 01 | 99 | 33 | 3<<4 | 9 = 39 | 54
+ */
+static void test_command_values(void **state)
+{
+    static const uint8_t want[8] = {0x8A, 0x3C, 0x7C, 0x01, 0x99, 0x33, 0x39, 0x54};
+    mdyn_mit_command c = {1, -2, 50, 1, 3};
+    mdyn_can_frame f;
+    (void)state;
+    assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 0x23, &c, &f, NULL), MDYN_OK);
+    tc_expect_frame(&f, 0x23, 0, 8, want, "value command");
+}
+
+/*
+ * Clamping before encoding: p = 100 -> 12.5 -> 65535; v = -1000 -> -65 -> 0;
+ * kp = -5 -> 0 -> 0; kd = 10 -> 5 -> 4095; t = 50 -> 18 -> 4095.
+ * bytes: FF FF | 00 | 0<<4 | 0 = 00 | 00 | FF | F<<4 | F = FF | FF
+ */
+static void test_command_clamped(void **state)
+{
+    static const uint8_t want[8] = {0xFF, 0xFF, 0x00, 0x00, 0x00, 0xFF, 0xFF, 0xFF};
+    mdyn_mit_command c = {100, -1000, -5, 10, 50};
+    mdyn_can_frame f;
+    uint32_t mask = 0;
+    (void)state;
+    assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 2, &c, &f, &mask), MDYN_OK);
+    tc_expect_frame(&f, 2, 0, 8, want, "clamped command");
+    assert_int_equal(mask, MDYN_MIT_CLAMP_P | MDYN_MIT_CLAMP_V | MDYN_MIT_CLAMP_KP | MDYN_MIT_CLAMP_KD |
+                               MDYN_MIT_CLAMP_T);
+    /* Exactly at the limits is not clamping. */
+    c.p = (mdyn_real)12.5;
+    c.v = -65;
+    c.kp = 0;
+    c.kd = 5;
+    c.t = 18;
+    assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 2, &c, &f, &mask), MDYN_OK);
+    tc_expect_frame(&f, 2, 0, 8, want, "limit command");
+    assert_int_equal(mask, 0);
+}
+
+/* Non-finite values are never encoded; the frame stays as it was. */
+static void test_command_nonfinite(void **state)
+{
+    const mdyn_mit_range *r = range_of("ak80-6");
+    mdyn_real bad[3];
+    int b;
+    int field;
+    (void)state;
+    bad[0] = (mdyn_real)NAN;
+    bad[1] = (mdyn_real)INFINITY;
+    bad[2] = -(mdyn_real)INFINITY;
+    for (b = 0; b < 3; ++b) {
+        for (field = 0; field < 5; ++field) {
+            mdyn_mit_command c = {0, 0, 0, 0, 0};
+            mdyn_can_frame f;
+            mdyn_can_frame before;
+            memset(&f, 0xAA, sizeof f);
+            before = f;
+            switch (field) {
+            case 0: c.p = bad[b]; break;
+            case 1: c.v = bad[b]; break;
+            case 2: c.kp = bad[b]; break;
+            case 3: c.kd = bad[b]; break;
+            default: c.t = bad[b]; break;
+            }
+            assert_int_equal(mdyn_mit_encode_command(r, 1, &c, &f, NULL), MDYN_ERR_NONFINITE_ARG);
+            assert_memory_equal(&f, &before, sizeof f);
+        }
+    }
+}
+
+static void test_command_errors(void **state)
+{
+    mdyn_mit_range bad = *range_of("dm4310");
+    mdyn_mit_command c = {0, 0, 0, 0, 0};
+    mdyn_can_frame f;
+    (void)state;
+    assert_int_equal(mdyn_mit_encode_command(NULL, 1, &c, &f, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_encode_command(&bad, 1, NULL, &f, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_encode_command(&bad, 1, &c, NULL, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_encode_command(&bad, 0x800, &c, &f, NULL), MDYN_ERR_CAN_BAD_FRAME);
+    bad.t_min = bad.t_max;
+    assert_int_equal(mdyn_mit_encode_command(&bad, 1, &c, &f, NULL), MDYN_ERR_CAN_BAD_CONFIG);
+    bad = *range_of("dm4310");
+    bad.kd_max = (mdyn_real)NAN;
+    assert_int_equal(mdyn_mit_range_check(&bad), MDYN_ERR_CAN_BAD_CONFIG);
+    bad = *range_of("dm4310");
+    bad.p_min = 1;
+    bad.p_max = -1;
+    assert_int_equal(mdyn_mit_range_check(&bad), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_int_equal(mdyn_mit_range_check(NULL), MDYN_ERR_NULL);
+}
+
+/* Special frames: FF x7 then FC / FD / FE on the motor's ID. */
+static void test_special(void **state)
+{
+    static const uint32_t kinds[3] = {MDYN_MIT_SPECIAL_ENTER, MDYN_MIT_SPECIAL_EXIT, MDYN_MIT_SPECIAL_ZERO};
+    uint8_t want[8] = {0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0xFF, 0};
+    mdyn_can_frame f;
+    mdyn_mit_command c;
+    int k;
+    (void)state;
+    for (k = 0; k < 3; ++k) {
+        want[7] = (uint8_t)(0xFC + k);
+        assert_int_equal(mdyn_mit_encode_special(0x7FF, kinds[k], &f), MDYN_OK);
+        tc_expect_frame(&f, 0x7FF, 0, 8, want, "special");
+        assert_int_equal(mdyn_mit_special_kind(&f), (int)kinds[k]);
+        /* A special frame is not a command. */
+        assert_int_equal(mdyn_mit_decode_command(range_of("ak60-6"), &f, &c), MDYN_ERR_CAN_WRONG_MESSAGE);
+    }
+    assert_int_equal(mdyn_mit_encode_special(1, 0xFB, &f), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_encode_special(0x800, MDYN_MIT_SPECIAL_ENTER, &f), MDYN_ERR_CAN_BAD_FRAME);
+    assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_ENTER, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_special_kind(NULL), MDYN_ERR_NULL);
+    /* Not special: a byte that is not FF, another last byte, DLC 7, RTR. */
+    assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_ZERO, &f), MDYN_OK);
+    f.data[3] = 0xFE;
+    assert_int_equal(mdyn_mit_special_kind(&f), 0);
+    f.data[3] = 0xFF;
+    f.data[7] = 0xFB;
+    assert_int_equal(mdyn_mit_special_kind(&f), 0);
+    f.data[7] = 0xFC;
+    f.len = 7;
+    assert_int_equal(mdyn_mit_special_kind(&f), 0);
+    f.len = 8;
+    f.flags = MDYN_CAN_FLAG_RTR;
+    assert_int_equal(mdyn_mit_special_kind(&f), 0);
+}
+
+/*
+ * Original reply, DLC 6, motor 1: 01 | 80 00 | 80 | 08 | 00
+ *   p_raw = 0x8000 = 32768 -> 32768 * 25 / 65535 - 12.5 = 0.000190737773708705
+ *   v_raw = 0x80 << 4 | 0x08 >> 4 = 0x800 = 2048 -> 2048 * 130 / 4095 - 65 = 0.0158730158730123
+ *   t_raw = (0x08 & 0xF) << 8 | 0x00 = 0x800 = 2048 -> 2048 * 36 / 4095 - 18 = 0.0043956043956044
+ * DLC 7 adds byte 6 (bus voltage, raw).
+ */
+static void test_reply_original(void **state)
+{
+    static const uint8_t b[7] = {0x01, 0x80, 0x00, 0x80, 0x08, 0x00, 0xC8};
+    mdyn_can_frame f = tc_frame(0, 6, b);
+    mdyn_mit_reply r;
+    (void)state;
+    assert_int_equal(mdyn_mit_decode_reply(range_of("mit-original"), MDYN_MIT_REPLY_ORIGINAL, &f, &r),
+                     MDYN_OK);
+    assert_int_equal(r.motor_id, 1);
+    assert_int_equal(r.error, 0);
+    assert_int_equal(r.has_voltage, 0);
+    assert_int_equal(r.has_temperatures, 0);
+    assert_int_equal(r.p_raw, 0x8000);
+    assert_int_equal(r.v_raw, 0x800);
+    assert_int_equal(r.t_raw, 0x800);
+    expect_near((double)r.p, 0.000190737773708705, TOL, "p");
+    expect_near((double)r.v, 0.0158730158730123, TOL, "v");
+    expect_near((double)r.t, 0.0043956043956044, TOL, "t");
+    f = tc_frame(0, 7, b);
+    assert_int_equal(mdyn_mit_decode_reply(range_of("mit-original"), MDYN_MIT_REPLY_ORIGINAL, &f, &r),
+                     MDYN_OK);
+    assert_int_equal(r.has_voltage, 1);
+    assert_int_equal(r.voltage_raw, 0xC8);
+}
+
+/*
+ * Damiao reply on master ID 0x11, DM4310 ranges (P +-12.5, V +-30, T +-10):
+ * 11 | 7F FF | 7F | F7 | FF | 28 | 2D
+ *   byte 0: motor 1 (low nibble), state 1 = enabled (high nibble)
+ *   p_raw = 0x7FFF = 32767 -> 32767 * 25 / 65535 - 12.5 = -0.000190737773708705
+ *   v_raw = 0x7F << 4 | 0xF7 >> 4 = 0x7FF = 2047 -> 2047 * 60 / 4095 - 30 = -0.0073260073260073
+ *   t_raw = (0xF7 & 0xF) << 8 | 0xFF = 0x7FF -> 2047 * 20 / 4095 - 10 = -0.0024420024420024
+ *   MOSFET 0x28 = 40 C, rotor 0x2D = 45 C
+ */
+static void test_reply_damiao(void **state)
+{
+    static const uint8_t b[8] = {0x11, 0x7F, 0xFF, 0x7F, 0xF7, 0xFF, 0x28, 0x2D};
+    mdyn_can_frame f = tc_frame(0x11, 8, b);
+    mdyn_mit_reply r;
+    (void)state;
+    assert_int_equal(mdyn_mit_decode_reply(range_of("dm4310"), MDYN_MIT_REPLY_DAMIAO, &f, &r), MDYN_OK);
+    assert_int_equal(r.motor_id, 1);
+    assert_int_equal(r.error, 1);
+    assert_int_equal(r.has_temperatures, 1);
+    assert_int_equal(r.temp_mos, 40);
+    assert_int_equal(r.temp_rotor, 45);
+    expect_near((double)r.p, -0.000190737773708705, TOL, "p");
+    expect_near((double)r.v, -0.0073260073260073, TOL, "v");
+    expect_near((double)r.t, -0.0024420024420024, TOL, "t");
+}
+
+/* Every malformed-reply path: the output is never touched. */
+static void test_reply_malformed(void **state)
+{
+    static const uint8_t b[8] = {0x01, 0x80, 0x00, 0x80, 0x08, 0x00, 0x00, 0x00};
+    const mdyn_mit_range *r = range_of("mit-original");
+    mdyn_mit_range badr = *r;
+    mdyn_mit_reply out;
+    mdyn_mit_reply before;
+    mdyn_can_frame f;
+    unsigned len;
+    (void)state;
+    memset(&out, 0x5A, sizeof out);
+    before = out;
+    for (len = 0; len <= 8; ++len) {
+        f = tc_frame(0, (uint8_t)len, b);
+        if ((len != 6) && (len != 7)) {
+            assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out),
+                             MDYN_ERR_CAN_BAD_FRAME);
+        }
+        if (len != 8) {
+            assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_DAMIAO, &f, &out),
+                             MDYN_ERR_CAN_BAD_FRAME);
+        }
+    }
+    f = tc_frame(0, 8, b); /* a length beyond classic CAN */
+    f.len = 12;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f = tc_frame(0, 6, b);
+    f.flags = MDYN_CAN_FLAG_EXT;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f.flags = MDYN_CAN_FLAG_RTR;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f.flags = MDYN_CAN_FLAG_FD;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f.flags = MDYN_CAN_FLAG_ERR;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f.flags = 0;
+    f.id = 0x800;
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_CAN_BAD_FRAME);
+    f.id = 0;
+    assert_int_equal(mdyn_mit_decode_reply(r, 2, &f, &out), MDYN_ERR_BAD_ARG);
+    badr.v_max = badr.v_min;
+    assert_int_equal(mdyn_mit_decode_reply(&badr, MDYN_MIT_REPLY_ORIGINAL, &f, &out),
+                     MDYN_ERR_CAN_BAD_CONFIG);
+    assert_int_equal(mdyn_mit_decode_reply(NULL, MDYN_MIT_REPLY_ORIGINAL, &f, &out), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, NULL, &out), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_decode_reply(r, MDYN_MIT_REPLY_ORIGINAL, &f, NULL), MDYN_ERR_NULL);
+    assert_memory_equal(&out, &before, sizeof out);
+    /* Command decoder: wrong length, flags. */
+    {
+        mdyn_mit_command c;
+        f = tc_frame(1, 7, b);
+        assert_int_equal(mdyn_mit_decode_command(r, &f, &c), MDYN_ERR_CAN_BAD_FRAME);
+        f = tc_frame(1, 8, b);
+        f.flags = MDYN_CAN_FLAG_RTR;
+        assert_int_equal(mdyn_mit_decode_command(r, &f, &c), MDYN_ERR_CAN_BAD_FRAME);
+        assert_int_equal(mdyn_mit_decode_command(&badr, &f, &c), MDYN_ERR_CAN_BAD_CONFIG);
+        assert_int_equal(mdyn_mit_decode_command(r, NULL, &c), MDYN_ERR_NULL);
+    }
+}
+
+static double quantum(double lo, double hi, unsigned bits)
+{
+    return (hi - lo) / (double)((1u << bits) - 1u);
+}
+
+static void expect_within_quantum(double got, double x, double lo, double hi, unsigned bits, const char *what)
+{
+    /* Truncation: the decoded value lies at most one quantum below x. */
+    double q = quantum(lo, hi, bits);
+    if (!((got <= x + TOL * 10) && (got >= x - q - TOL * 10))) {
+        print_error("%s: x %.9g decoded %.9g quantum %.3g\n", what, x, got, q);
+        fail();
+    }
+}
+
+/* Random values in every built-in range: command and reply round trips. */
+static void test_round_trips(void **state)
+{
+    const mdyn_mit_motor *table = NULL;
+    size_t n = mdyn_mit_builtin_ranges(&table);
+    size_t m;
+    int k;
+    (void)state;
+    assert_int_equal(n, 6);
+    assert_int_equal(mdyn_mit_builtin_ranges(NULL), 6);
+    tu_seed(5);
+    for (m = 0; m < n; ++m) {
+        const mdyn_mit_range *r = &table[m].range;
+        assert_int_equal(mdyn_mit_range_check(r), MDYN_OK);
+        for (k = 0; k < 2000; ++k) {
+            mdyn_mit_command c;
+            mdyn_mit_command d;
+            mdyn_mit_reply rep;
+            mdyn_mit_reply back;
+            mdyn_can_frame f;
+            uint32_t mask = 1;
+            c.p = (mdyn_real)tu_uniform((double)r->p_min, (double)r->p_max);
+            c.v = (mdyn_real)tu_uniform((double)r->v_min, (double)r->v_max);
+            c.kp = (mdyn_real)tu_uniform((double)r->kp_min, (double)r->kp_max);
+            c.kd = (mdyn_real)tu_uniform((double)r->kd_min, (double)r->kd_max);
+            c.t = (mdyn_real)tu_uniform((double)r->t_min, (double)r->t_max);
+            assert_int_equal(mdyn_mit_encode_command(r, 5, &c, &f, &mask), MDYN_OK);
+            assert_int_equal(mask, 0);
+            assert_int_equal(mdyn_mit_decode_command(r, &f, &d), MDYN_OK);
+            expect_within_quantum((double)d.p, (double)c.p, (double)r->p_min, (double)r->p_max, 16, "p");
+            expect_within_quantum((double)d.v, (double)c.v, (double)r->v_min, (double)r->v_max, 12, "v");
+            expect_within_quantum((double)d.kp, (double)c.kp, (double)r->kp_min, (double)r->kp_max, 12, "kp");
+            expect_within_quantum((double)d.kd, (double)c.kd, (double)r->kd_min, (double)r->kd_max, 12, "kd");
+            expect_within_quantum((double)d.t, (double)c.t, (double)r->t_min, (double)r->t_max, 12, "t");
+            memset(&rep, 0, sizeof rep);
+            rep.motor_id = (uint8_t)(1 + (k % 15));
+            rep.error = (uint8_t)(k % 16);
+            rep.has_voltage = (uint8_t)(k & 1);
+            rep.voltage_raw = (uint8_t)k;
+            rep.temp_mos = (uint8_t)(k * 3);
+            rep.temp_rotor = (uint8_t)(k * 7);
+            rep.p = c.p;
+            rep.v = c.v;
+            rep.t = c.t;
+            assert_int_equal(mdyn_mit_encode_reply(r, (uint32_t)(k & 1), 0x10, &rep, &f), MDYN_OK);
+            assert_int_equal(mdyn_mit_decode_reply(r, (uint32_t)(k & 1), &f, &back), MDYN_OK);
+            assert_int_equal(back.motor_id, rep.motor_id);
+            if ((k & 1) == 1) {
+                assert_int_equal(back.error, rep.error);
+                assert_int_equal(back.temp_mos, rep.temp_mos);
+                assert_int_equal(back.temp_rotor, rep.temp_rotor);
+            } else {
+                assert_int_equal(back.has_voltage, rep.has_voltage);
+                assert_int_equal(f.len, rep.has_voltage ? 7 : 6);
+            }
+            expect_within_quantum((double)back.p, (double)c.p, (double)r->p_min, (double)r->p_max, 16,
+                                  "reply p");
+            expect_within_quantum((double)back.v, (double)c.v, (double)r->v_min, (double)r->v_max, 12,
+                                  "reply v");
+            expect_within_quantum((double)back.t, (double)c.t, (double)r->t_min, (double)r->t_max, 12,
+                                  "reply t");
+        }
+    }
+}
+
+static void test_encode_reply_errors(void **state)
+{
+    const mdyn_mit_range *r = range_of("dm4310");
+    mdyn_mit_reply rep;
+    mdyn_can_frame f;
+    (void)state;
+    memset(&rep, 0, sizeof rep);
+    rep.motor_id = 16;
+    assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_BAD_ARG);
+    rep.motor_id = 1;
+    rep.error = 16;
+    assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_BAD_ARG);
+    rep.error = 0;
+    assert_int_equal(mdyn_mit_encode_reply(r, 7, 1, &rep, &f), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 0x800, &rep, &f),
+                     MDYN_ERR_CAN_BAD_FRAME);
+    rep.v = (mdyn_real)NAN;
+    assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_mit_encode_reply(NULL, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_NULL);
+    {
+        mdyn_mit_range bad = *r;
+        rep.v = 0;
+        bad.p_max = (mdyn_real)INFINITY;
+        assert_int_equal(mdyn_mit_encode_reply(&bad, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f),
+                         MDYN_ERR_CAN_BAD_CONFIG);
+    }
+}
+
+static void test_quantize(void **state)
+{
+    uint16_t u = 7;
+    int clamped = 5;
+    (void)state;
+    /* 0 over [-1, 1] with 4 bits: trunc(1 * 15 / 2) = 7; decodes to 7 * 2 / 15 - 1 = -0.0666... */
+    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 4, &u, &clamped), MDYN_OK);
+    assert_int_equal(u, 7);
+    assert_int_equal(clamped, 0);
+    expect_near((double)mdyn_mit_dequantize(7, -1, 1, 4), -1.0 / 15.0, TOL, "dequantize");
+    assert_int_equal(mdyn_mit_quantize(2, -1, 1, 4, &u, &clamped), MDYN_OK);
+    assert_int_equal(u, 15);
+    assert_int_equal(clamped, 1);
+    assert_int_equal(mdyn_mit_quantize(-2, -1, 1, 4, &u, NULL), MDYN_OK);
+    assert_int_equal(u, 0);
+    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 0, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 17, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize(0, 1, 1, 8, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize((mdyn_real)NAN, -1, 1, 8, &u, NULL), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 8, NULL, NULL), MDYN_ERR_NULL);
+    /* Bits out of range decode to min; high bits of u are ignored. */
+    expect_near((double)mdyn_mit_dequantize(3, -1, 1, 0), -1.0, 0, "bits 0");
+    expect_near((double)mdyn_mit_dequantize(0xFFF0, -1, 1, 4), -1.0, TOL, "masked");
+    /* Full scale: 2^16 - 1 decodes to max. */
+    expect_near((double)mdyn_mit_dequantize(0xFFFF, -12.5, 12.5, 16), 12.5, TOL, "max");
+}
+
+static void test_range_table(void **state)
+{
+    const mdyn_mit_motor user[2] = {
+        {"my-motor", {-1, 1, -2, 2, -3, 3, 0, 10, 0, 1}},
+        {"ak80-6", {-4, 4, -5, 5, -6, 6, 0, 100, 0, 2}}, /* overrides the built-in entry */
+    };
+    const mdyn_mit_range *r;
+    (void)state;
+    r = mdyn_mit_find_range(NULL, 0, "ak80-6");
+    assert_non_null(r);
+    expect_near((double)r->v_max, 76, 0, "ak80-6 V");
+    expect_near((double)r->t_max, 12, 0, "ak80-6 T");
+    r = mdyn_mit_find_range(NULL, 0, "ak80-9");
+    expect_near((double)r->v_max, 50, 0, "ak80-9 V");
+    expect_near((double)r->t_max, 18, 0, "ak80-9 T");
+    r = mdyn_mit_find_range(NULL, 0, "ak80-9-v2");
+    expect_near((double)r->v_max, 25.64, 1e-5, "ak80-9 V2 V");
+    r = mdyn_mit_find_range(NULL, 0, "ak60-6");
+    expect_near((double)r->t_max, 15, 0, "ak60-6 T");
+    r = mdyn_mit_find_range(NULL, 0, "dm4310");
+    expect_near((double)r->v_min, -30, 0, "dm4310 V");
+    expect_near((double)r->t_min, -10, 0, "dm4310 T");
+    r = mdyn_mit_find_range(NULL, 0, "mit-original");
+    expect_near((double)r->v_max, 65, 0, "original V");
+    expect_near((double)r->kp_max, 500, 0, "KP");
+    expect_near((double)r->kd_max, 5, 0, "KD");
+    expect_near((double)r->p_max, 12.5, 0, "P");
+    assert_null(mdyn_mit_find_range(NULL, 0, "ak80"));
+    assert_null(mdyn_mit_find_range(NULL, 0, "ak80-66"));
+    assert_null(mdyn_mit_find_range(NULL, 0, ""));
+    assert_null(mdyn_mit_find_range(NULL, 0, NULL));
+    r = mdyn_mit_find_range(user, 2, "my-motor");
+    assert_ptr_equal(r, &user[0].range);
+    r = mdyn_mit_find_range(user, 2, "ak80-6");
+    assert_ptr_equal(r, &user[1].range);
+    r = mdyn_mit_find_range(user, 2, "dm4310");
+    assert_non_null(r);
+    expect_near((double)r->v_max, 30, 0, "fallback to built-in");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_command_zero),        cmocka_unit_test(test_command_values),
+        cmocka_unit_test(test_command_clamped),     cmocka_unit_test(test_command_nonfinite),
+        cmocka_unit_test(test_command_errors),      cmocka_unit_test(test_special),
+        cmocka_unit_test(test_reply_original),      cmocka_unit_test(test_reply_damiao),
+        cmocka_unit_test(test_reply_malformed),     cmocka_unit_test(test_round_trips),
+        cmocka_unit_test(test_encode_reply_errors), cmocka_unit_test(test_quantize),
+        cmocka_unit_test(test_range_table),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}

@@ -1,0 +1,461 @@
+/*
+ * test_gravcomp.c - the gravity-compensation controller over the joint bus,
+ * with an in-memory transport and simulated MIT-mode motors: torques equal
+ * mdyn_gravity (within one MIT torque quantum), limits, slew, every
+ * safe-state trigger and its recovery, the damping safe command, the soft
+ * limit spring, payloads and the non-finite guards.
+ */
+#include <math.h>
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <string.h>
+#include <cmocka.h>
+
+#include "test_util.h"
+#include "mdyn/mdyn_gravcomp.h"
+
+#define NJ 2
+#define QUEUE 64
+
+/* ---- In-memory transport with two simulated MIT motors ---------------- */
+
+typedef struct fake_bus {
+    uint64_t now;
+    mdyn_can_frame rx[QUEUE]; /* frames waiting for the host */
+    int rx_head;
+    int rx_tail;
+    mdyn_can_frame last_cmd[NJ + 1]; /* last frame to motor ID k (1..NJ) */
+    int sent;
+    int silent[NJ + 1];   /* 1: motor k does not answer */
+    double q[NJ + 1];     /* motor positions reported */
+    double qd[NJ + 1];
+    const mdyn_mit_range *range;
+} fake_bus;
+
+static fake_bus fb;
+
+static void push_rx(const mdyn_can_frame *f)
+{
+    fb.rx[fb.rx_tail % QUEUE] = *f;
+    fb.rx[fb.rx_tail % QUEUE].timestamp_us = fb.now;
+    fb.rx_tail++;
+}
+
+static int fake_send(void *ctx, const mdyn_can_frame *f)
+{
+    (void)ctx;
+    fb.sent++;
+    if ((f->id >= 1u) && (f->id <= (uint32_t)NJ)) {
+        const int k = (int)f->id;
+        fb.last_cmd[k] = *f;
+        if (!fb.silent[k]) {
+            /* The motor answers every frame with its state (original layout). */
+            mdyn_mit_reply r;
+            mdyn_can_frame out;
+            memset(&r, 0, sizeof r);
+            r.motor_id = (uint8_t)k;
+            r.p = (mdyn_real)fb.q[k];
+            r.v = (mdyn_real)fb.qd[k];
+            r.t = 0;
+            assert_int_equal(mdyn_mit_encode_reply(fb.range, MDYN_MIT_REPLY_ORIGINAL, 0, &r, &out), MDYN_OK);
+            push_rx(&out);
+        }
+    }
+    return MDYN_OK;
+}
+
+static int fake_receive(void *ctx, mdyn_can_frame *f, uint32_t timeout_us)
+{
+    (void)ctx;
+    (void)timeout_us;
+    if (fb.rx_head == fb.rx_tail) return 0;
+    *f = fb.rx[fb.rx_head % QUEUE];
+    fb.rx_head++;
+    return 1;
+}
+
+static uint64_t fake_now(void *ctx)
+{
+    (void)ctx;
+    return fb.now;
+}
+
+static const mdyn_can_transport transport = {NULL, fake_send, fake_receive, fake_now};
+
+/* ---- Fixture --------------------------------------------------------- */
+
+static mdyn_model model;
+static mdyn_can_joint_config joints[NJ];
+static mdyn_jointbus bus;
+static mdyn_gravcomp gc;
+static mdyn_data ref_data;
+static mdyn_real q_used[NJ]; /* the state the last step computed with */
+
+/* The commanded feed-forward torque of motor k's last command. */
+static double commanded_torque(int k, double *kd)
+{
+    mdyn_mit_command cmd;
+    assert_int_equal(mdyn_mit_decode_command(fb.range, &fb.last_cmd[k], &cmd), MDYN_OK);
+    if (kd != NULL) *kd = (double)cmd.kd;
+    return (double)cmd.t;
+}
+
+/* One MIT torque quantum of the range: (t_max - t_min) / 4095. */
+static double t_quantum(void) { return (double)(fb.range->t_max - fb.range->t_min) / 4095.0; }
+
+static void pump(void) { (void)mdyn_jointbus_poll(&bus, 0, 64); }
+
+/* Advances the clock by dt_us and runs one cycle: feedback in, step, replies. */
+static int cycle(uint32_t dt_us)
+{
+    int rc;
+    fb.now += dt_us;
+    pump();
+    assert_int_equal(mdyn_jointbus_read(&bus, q_used, NULL, NULL), MDYN_OK);
+    rc = mdyn_gravcomp_step(&gc, fb.now);
+    pump();
+    return rc;
+}
+
+static void setup_arm(const mdyn_gravcomp_config *cfg)
+{
+    int j;
+    memset(&fb, 0, sizeof fb);
+    fb.now = 1000000u;
+    fb.range = mdyn_mit_find_range(NULL, 0, "ak80-9");
+    assert_non_null(fb.range);
+    /* The lecture's arm, lighter so that gravity stays inside +-18 N m. */
+    tu_lecture_point_mass(&model, 0.6, 0.4, 0.5, 0.4, 9.81);
+    for (j = 0; j < NJ; ++j) {
+        assert_int_equal(mdyn_can_joint_config_default(&joints[j], MDYN_CAN_PROTO_MIT, (uint32_t)(j + 1)), MDYN_OK);
+        joints[j].mit_range = *fb.range;
+        joints[j].stale_after_us = 20000u;
+        joints[j].torque_limit = (mdyn_real)17.0;
+    }
+    assert_int_equal(mdyn_jointbus_init(&bus, joints, NJ, &transport), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, cfg), MDYN_OK);
+    fb.q[1] = 1.0;
+    fb.q[2] = -0.5;
+    /* Enable: enter motor mode until the motors answer. */
+    assert_int_equal(mdyn_jointbus_enable(&bus, -1, fb.now), MDYN_OK);
+    for (j = 0; j < 10; ++j) {
+        (void)mdyn_jointbus_service(&bus, fb.now);
+        pump();
+        fb.now += 1000u;
+    }
+    for (j = 0; j < NJ; ++j) assert_int_equal(bus.joint[j].mode, MDYN_JOINT_ENABLED);
+}
+
+/* The gravity torques of the state the last step used (as the bus decoded
+ * the motors' replies). */
+static void reference_gravity(double out[NJ])
+{
+    mdyn_real g[NJ];
+    int j;
+    assert_int_equal(mdyn_gravity(&model, &ref_data, q_used, g), MDYN_OK);
+    for (j = 0; j < NJ; ++j) out[j] = (double)g[j];
+}
+
+static mdyn_gravcomp_config default_config(void)
+{
+    mdyn_gravcomp_config cfg;
+    mdyn_gravcomp_config_default(&cfg);
+    cfg.torque_slew = 0; /* most tests want the plain torques */
+    return cfg;
+}
+
+/* ---- Tests ------------------------------------------------------------ */
+
+static void test_torques_equal_gravity(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    double g[NJ];
+    int i, j;
+    (void)state;
+    setup_arm(&cfg);
+    /* The controller starts in the safe state until it clears: manual. */
+    assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    for (i = 0; i < 20; ++i) {
+        fb.q[1] = 1.0 + 0.05 * i;
+        fb.q[2] = -0.5 + 0.03 * i;
+        assert_int_equal(cycle(1000), MDYN_OK);
+        reference_gravity(g);
+        for (j = 0; j < NJ; ++j) {
+            /* Within one quantum of the 12-bit torque field (0.0088 N m). */
+            assert_true(fabs(commanded_torque(j + 1, NULL) - g[j]) <= t_quantum());
+        }
+    }
+    assert_int_equal((int)gc.stats.cycles, 21);
+    assert_int_equal((int)gc.stats.faults, 0); /* the initial fault is not an edge */
+}
+
+static void test_torque_limit_and_slew(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    double g[NJ];
+    (void)state;
+    cfg.torque_slew = (mdyn_real)100.0; /* 0.1 N m per 1 ms cycle */
+    cfg.ramp_after_fault = 1;
+    setup_arm(&cfg);
+    assert_int_equal(mdyn_model_set_limits(&model, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, (mdyn_real)1.5),
+                     MDYN_OK);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    /* First cycles after the fault ramp up from zero by 0.1 N m per cycle. */
+    assert_int_equal(cycle(1000), MDYN_OK);
+    assert_true(fabs((double)gc.tau_last[0]) <= 0.1 * (1 + 1e-5)); /* float: dt rounds */
+    assert_true(fabs((double)gc.tau_last[1]) <= 0.1 * (1 + 1e-5));
+    assert_int_equal(cycle(1000), MDYN_OK);
+    assert_true(fabs((double)gc.tau_last[0]) <= 0.2 * (1 + 1e-5));
+    /* After enough cycles: joint 0 sits at its 1.5 N m limit, joint 1 at G. */
+    for (int i = 0; i < 200; ++i) assert_int_equal(cycle(1000), MDYN_OK);
+    reference_gravity(g);
+    assert_true(fabs(g[0]) > 1.5);
+    assert_true(fabs(commanded_torque(1, NULL) - copysign(1.5, g[0])) <= t_quantum());
+    assert_true(fabs(commanded_torque(2, NULL) - g[1]) <= t_quantum());
+}
+
+static void test_stale_joint_safe_state_and_manual_recovery(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    int i;
+    (void)state;
+    setup_arm(&cfg);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    /* Motor 2 stops answering: within its 20 ms deadline the controller goes safe. */
+    fb.silent[2] = 1;
+    for (i = 0; i < 19; ++i) assert_int_equal(cycle(1000), MDYN_OK);
+    for (i = 0; i < 3 && gc.fault == 0; ++i) (void)cycle(1000);
+    assert_true(gc.fault & MDYN_GRAVCOMP_FAULT_STALE);
+    assert_true(gc.fault_joints & 0x2u);
+    assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
+    /* Safe command: zero torque to both motors. */
+    assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
+    assert_true(fabs(commanded_torque(2, NULL)) <= t_quantum());
+    assert_int_equal((int)gc.stats.faults, 1);
+    /* Clearing is refused while stale. */
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_ERR_CAN_TIMEOUT);
+    /* The motor returns: still latched (manual resume) until cleared. */
+    fb.silent[2] = 0;
+    for (i = 0; i < 5; ++i) assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    assert_int_equal((int)gc.stats.resumes, 2);
+}
+
+static void test_auto_resume(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    int i;
+    (void)state;
+    cfg.auto_resume = 1;
+    cfg.resume_after_us = 10000u;
+    setup_arm(&cfg);
+    /* Starts faulted, resumes by itself after 10 ms of fresh states. */
+    for (i = 0; i < 8; ++i) assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
+    for (i = 0; i < 5 && gc.fault != 0; ++i) (void)cycle(1000);
+    assert_int_equal((int)gc.fault, 0);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    fb.silent[1] = 1;
+    for (i = 0; i < 30 && gc.fault == 0; ++i) (void)cycle(1000);
+    assert_true(gc.fault & MDYN_GRAVCOMP_FAULT_STALE);
+    fb.silent[1] = 0;
+    for (i = 0; i < 30 && gc.fault != 0; ++i) (void)cycle(1000);
+    assert_int_equal((int)gc.fault, 0);
+}
+
+static void test_bus_off(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    mdyn_can_frame err;
+    (void)state;
+    setup_arm(&cfg);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    memset(&err, 0, sizeof err);
+    err.flags = MDYN_CAN_FLAG_ERR;
+    err.id = MDYN_CAN_ERR_BUSOFF;
+    err.len = 8;
+    push_rx(&err);
+    assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_BUS_OFF);
+    assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
+    /* Bus-off is an event: once cleared, fresh states resume. */
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+}
+
+static void test_nonfinite_guard(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    (void)state;
+    setup_arm(&cfg);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    /* A corrupted state (white box: decoders never produce one) goes safe
+     * before any torque is computed from it. */
+    fb.now += 1000u;
+    pump();
+    bus.joint[0].position = (mdyn_real)NAN;
+    assert_int_equal(mdyn_gravcomp_step(&gc, fb.now), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
+    assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
+    /* A model whose gravity overflows: the computed torque is refused. */
+    pump();
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    {
+        /* m g |c| = (MAX / 10) 1e5 1e5 overflows in double and float. */
+        const mdyn_real huge_g[3] = {0, (mdyn_real)-1e5, 0};
+        const mdyn_real com[3] = {(mdyn_real)1e5, 0, 0};
+        const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
+        assert_int_equal(mdyn_model_set_gravity(&model, huge_g), MDYN_OK);
+        assert_int_equal(mdyn_model_set_payload(&model, 1, MDYN_REAL_MAX / 10, com, I0), MDYN_OK);
+    }
+    fb.q[1] = 1.0;
+    assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
+    assert_true(fabs(commanded_torque(2, NULL)) <= t_quantum());
+}
+
+static void test_damping_safe_command(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    double kd;
+    (void)state;
+    cfg.safe_damping = (mdyn_real)2.0;
+    setup_arm(&cfg);
+    assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
+    /* kd at the motor = 2 / g^2 = 2 (gear 1); t = 0. */
+    assert_true(fabs(commanded_torque(1, &kd)) <= t_quantum());
+    assert_true(fabs(kd - 2.0) <= (double)(fb.range->kd_max - fb.range->kd_min) / 4095.0);
+}
+
+static void test_limit_spring_and_payload(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    const mdyn_real com[3] = {0, (mdyn_real)-0.4, 0};
+    const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
+    double g[NJ];
+    (void)state;
+    cfg.limit_margin = (mdyn_real)0.1;
+    cfg.limit_stiffness = (mdyn_real)10.0;
+    setup_arm(&cfg);
+    assert_int_equal(mdyn_model_set_limits(&model, 1, (mdyn_real)-0.2, (mdyn_real)0.2, MDYN_NO_LIMIT, MDYN_NO_LIMIT),
+                     MDYN_OK);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    /* Joint 1 at -0.5 rad is 0.4 rad below the edge of its soft zone
+     * (q_min + margin = -0.1): spring 10 * (-0.1 - (-0.5)) = +4 N m on top
+     * of gravity. */
+    assert_int_equal(cycle(1000), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    reference_gravity(g);
+    assert_true(fabs(commanded_torque(2, NULL) - (g[1] + 10.0 * (-0.1 - (double)q_used[1]))) <=
+                t_quantum());
+    /* Inside the limits: no spring. A payload on link 1 changes G. */
+    fb.q[2] = 0.0;
+    assert_int_equal(mdyn_gravcomp_set_payload(&gc, 1, (mdyn_real)0.3, com, I0), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    assert_int_equal(cycle(1000), MDYN_OK);
+    reference_gravity(g); /* the model now carries the payload */
+    assert_true(fabs(commanded_torque(1, NULL) - g[0]) <= t_quantum());
+    assert_true(fabs(commanded_torque(2, NULL) - g[1]) <= t_quantum());
+}
+
+static void test_no_ramp_catches_the_arm(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    double g[NJ];
+    int j;
+    (void)state;
+    cfg.torque_slew = (mdyn_real)100.0;
+    setup_arm(&cfg);
+    (void)cycle(1000);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    /* The first cycle after the fault sends G at once ... */
+    assert_int_equal(cycle(1000), MDYN_OK);
+    reference_gravity(g);
+    for (j = 0; j < NJ; ++j) assert_true(fabs(commanded_torque(j + 1, NULL) - g[j]) <= t_quantum());
+    /* ... later changes are slew-limited: a 1 rad jump moves tau by 0.1 N m. */
+    fb.q[1] += 1.0;
+    (void)cycle(1000);
+    (void)cycle(1000);
+    assert_true(fabs((double)gc.tau_last[0] - g[0]) <= 0.2 * (1 + 1e-5));
+}
+
+static void test_stats_and_config_errors(void **state)
+{
+    mdyn_gravcomp_config cfg = default_config();
+    mdyn_gravcomp_stats st;
+    int i;
+    (void)state;
+    setup_arm(&cfg);
+    (void)cycle(1000);
+    (void)cycle(5000); /* a late cycle */
+    assert_int_equal((int)gc.stats.missed_deadlines, 1);
+    memset(&st, 0, sizeof st);
+    for (i = 0; i < 90; ++i) st.latency_hist[1]++; /* 100..200 us */
+    for (i = 0; i < 10; ++i) st.latency_hist[5]++; /* 500..600 us */
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 500), 200);
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 990), 600);
+    memset(&st, 0, sizeof st);
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 500), 0);
+    /* Invalid configurations and arguments. */
+    cfg.period_us = 0;
+    assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
+    cfg = default_config();
+    cfg.friction_gain = (mdyn_real)1.5;
+    assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
+    cfg = default_config();
+    cfg.safe_damping = (mdyn_real)NAN;
+    assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
+    cfg = default_config();
+    assert_int_equal(mdyn_gravcomp_init(NULL, &model, &bus, &cfg), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_gravcomp_step(NULL, 0), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_gravcomp_clear_fault(NULL, 0), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_gravcomp_set_payload(NULL, 0, 0, NULL, NULL), MDYN_ERR_NULL);
+    model.n = 1; /* joint counts differ */
+    assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
+}
+
+static void test_can_strerror(void **state)
+{
+    /* Every CAN-layer code has its own message; core codes and unknown ones
+     * fall back to mdyn_strerror. */
+    int c, d;
+    (void)state;
+    for (c = MDYN_ERR_CAN_BASE - 1; c >= MDYN_ERR_CAN_LAST; --c) {
+        const char *m = mdyn_can_strerror(c);
+        assert_non_null(m);
+        assert_true(strlen(m) > 0);
+        assert_string_not_equal(m, "unknown error code");
+        for (d = c + 1; d <= MDYN_ERR_CAN_BASE - 1; ++d) assert_string_not_equal(m, mdyn_can_strerror(d));
+    }
+    assert_string_equal(mdyn_can_strerror(MDYN_ERR_NULL), mdyn_strerror(MDYN_ERR_NULL));
+    assert_string_equal(mdyn_can_strerror(MDYN_ERR_CAN_BASE), "unknown error code");
+    assert_string_equal(mdyn_can_strerror(MDYN_ERR_CAN_LAST - 1), "unknown error code");
+    assert_string_equal(mdyn_can_strerror(0), "ok");
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_torques_equal_gravity),
+        cmocka_unit_test(test_torque_limit_and_slew),
+        cmocka_unit_test(test_stale_joint_safe_state_and_manual_recovery),
+        cmocka_unit_test(test_auto_resume),
+        cmocka_unit_test(test_bus_off),
+        cmocka_unit_test(test_nonfinite_guard),
+        cmocka_unit_test(test_damping_safe_command),
+        cmocka_unit_test(test_limit_spring_and_payload),
+        cmocka_unit_test(test_no_ramp_catches_the_arm),
+        cmocka_unit_test(test_stats_and_config_errors),
+        cmocka_unit_test(test_can_strerror),
+    };
+    return cmocka_run_group_tests_name("gravcomp", tests, NULL, NULL);
+}
