@@ -247,8 +247,6 @@ uint32_t mdyn_cia402_state(uint16_t statusword)
         state = MDYN_CIA402_STATE_FAULT_REACTION_ACTIVE;
     } else if ((sw & 0x4FU) == 0x08U) {
         state = MDYN_CIA402_STATE_FAULT;
-    } else {
-        /* no state */
     }
     return state;
 }
@@ -294,8 +292,6 @@ static int check_pdo_frame(const mdyn_cia402_pdo *p, int len, uint32_t node, con
         rc = MDYN_ERR_CAN_WRONG_MESSAGE;
     } else if ((can_is_std_data(f) == 0) || ((int)f->len != len)) {
         rc = MDYN_ERR_CAN_BAD_FRAME;
-    } else {
-        /* well formed */
     }
     return rc;
 }
@@ -417,8 +413,6 @@ int mdyn_cia402_decode_tpdo(const mdyn_cia402_mapping *m, uint32_t node, const m
         } else if (index == MDYN_CIA402_OBJ_MODES_DISPLAY) {
             out.mode = byte_to_i8(d[0]);
             out.have |= (uint8_t)MDYN_CIA402_HAVE_MODE;
-        } else {
-            /* an object not used here: skipped */
         }
         pos += (uint32_t)p->entry[k].bits / 8U;
     }
@@ -459,8 +453,6 @@ int mdyn_cia402_encode_tpdo(const mdyn_cia402_mapping *m, uint32_t node, uint32_
             can_put_u16le(d, can_i16_to_u16(fb->torque));
         } else if (index == MDYN_CIA402_OBJ_MODES_DISPLAY) {
             d[0] = (uint8_t)(can_i16_to_u16((int16_t)fb->mode) & 0xFFU);
-        } else {
-            /* unknown objects are sent as zeros */
         }
         pos += (uint32_t)p->entry[e].bits / 8U;
     }
@@ -488,8 +480,6 @@ static uint32_t command_of(uint32_t c)
         cmd = CMD_SWITCH_ON;
     } else if ((c & 0x8FU) == 0x0FU) {
         cmd = CMD_ENABLE_OP;
-    } else {
-        /* fault reset (bit 7) or reserved */
     }
     return cmd;
 }
@@ -516,8 +506,6 @@ static uint32_t powered_next(uint32_t state, uint32_t cmd)
         if (state == MDYN_CIA402_STATE_READY_TO_SWITCH_ON) {
             next = MDYN_CIA402_STATE_SWITCHED_ON;
         }
-    } else {
-        /* stays */
     }
     return next;
 }

@@ -113,8 +113,6 @@ static inline mdyn_real can_clamp(mdyn_real x, mdyn_real lo, mdyn_real hi, int *
     } else if (x > hi) {
         y = hi;
         *clamped = 1;
-    } else {
-        /* inside */
     }
     return y;
 }

@@ -121,8 +121,6 @@ int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
         } else if (n <= -step) {
             v = mdyn_mul(v, down_r[k]);
             n += step;
-        } else {
-            /* this power is not needed */
         }
     }
     if ((u & 0x80000000U) != 0U) {
@@ -226,8 +224,6 @@ static int check_msg(const mdyn_can_frame *f, uint32_t cmd, uint32_t min_len, ui
         } else if ((((uint32_t)f->flags & (MDYN_CAN_FLAG_RTR | MDYN_CAN_FLAG_FD)) == 0U) &&
                    (len >= min_len) && (len <= max_len)) {
             rc = MDYN_OK;
-        } else {
-            /* wrong kind or length: MDYN_ERR_CAN_BAD_FRAME */
         }
     }
     return rc;

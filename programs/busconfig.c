@@ -291,8 +291,6 @@ static int motor_key(parser *ps, const char *kb, const char *ke, const char *vb,
             f = &r->kp_min;
         } else if (k == 4) {
             f = &r->kd_min;
-        } else {
-            /* p */
         }
         f[0] = (mdyn_real)lo;
         f[1] = (mdyn_real)hi;
@@ -522,8 +520,6 @@ static int node_max(uint32_t protocol)
         max = (int)MDYN_ODRIVE_NODE_MAX;
     } else if (protocol == MDYN_CAN_PROTO_CIA402) {
         max = (int)MDYN_CANOPEN_NODE_MAX;
-    } else {
-        /* MIT: an 11-bit ID */
     }
     return max;
 }
@@ -568,8 +564,6 @@ static int finish_joint(parser *ps, int i)
             k = K_HEARTBEAT;
         } else if ((j->set & (1u << K_ENCODER)) != 0u) {
             k = K_ENCODER;
-        } else {
-            /* rated_torque */
         }
         return fail(ps, j->key_line[k], "%s applies to cia402 joints only", joint_keys[k]);
     }

@@ -532,8 +532,6 @@ int mdyn_candump_parse_buffer(const char *data, size_t n, int (*sink)(void *ctx,
                 if (sink != NULL) {
                     rc = sink(ctx, &rec);
                 }
-            } else {
-                /* blank or comment */
             }
         }
         pos = end + 1u;

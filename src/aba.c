@@ -36,7 +36,7 @@ static void aba_velocities(const mdyn_model *model, mdyn_fd_data *data, const md
         mdyn_real *v = data->v[i];
         mdyn_real Sqd[6];
         mdyn_real Iv[6];
-        mdyn_joint_xform(jt, q[i], &data->X[i]);
+        mdyni_joint_xform(jt, q[i], &data->X[i]);
         if (jt->parent < 0) {
             for (k = 0; k < 6; ++k) {
                 v[k] = ZERO;
@@ -53,7 +53,7 @@ static void aba_velocities(const mdyn_model *model, mdyn_fd_data *data, const md
             v[k] = mdyn_add(v[k], Sqd[k]);
             data->pA[i][k] = (fext != NULL) ? mdyn_neg(fext[(6 * i) + k]) : ZERO;
         }
-        mdyn_inertia_to_mat6(&jt->body, data->IA[i]);
+        mdyni_inertia_to_mat6(&jt->body, data->IA[i]);
         inertia_mul(&jt->body, v, Iv);
         force_cross_add(v, Iv, data->pA[i]);
     }
@@ -82,7 +82,7 @@ static void aba_to_parent(const mdyn_joint *jt, mdyn_fd_data *data, int i)
     for (r = 0; r < 6; ++r) {
         pa[r] = mdyn_madd(mdyn_add(data->pA[i][r], t[r]), Ud[r], data->u[i]);
     }
-    mdyn_sym6_to_parent_add(&data->X[i], Ia, data->IA[jt->parent]);
+    mdyni_sym6_to_parent_add(&data->X[i], Ia, data->IA[jt->parent]);
     xform_force_add(&data->X[i], pa, data->pA[jt->parent]);
 }
 
@@ -148,19 +148,19 @@ int mdyn_forward_dynamics(const mdyn_model *model, mdyn_fd_data *data, const mdy
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    rc = mdyn_first_nonfinite(n, q, qd, NULL, tau, fext);
+    rc = mdyni_first_nonfinite(n, q, qd, NULL, tau, fext);
     if (rc == MDYN_OK) {
         aba_velocities(model, data, q, qd, fext);
         rc = aba_articulated(model, data, tau);
     }
     if (rc == MDYN_OK) {
         aba_accelerations(model, data, qdd);
-        if (!mdyn_all_finite(qdd, n)) {
+        if (!mdyni_all_finite(qdd, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }
     if (rc != MDYN_OK) {
-        mdyn_zero(qdd, n);
+        mdyni_zero(qdd, n);
     }
     return rc;
 }

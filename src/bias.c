@@ -15,15 +15,15 @@ int mdyn_bias(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, cons
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    rc = mdyn_first_nonfinite(n, q, qd, NULL, NULL, NULL);
+    rc = mdyni_first_nonfinite(n, q, qd, NULL, NULL, NULL);
     if (rc == MDYN_OK) {
-        mdyn_rnea_core(model, data, q, qd, NULL, NULL, tau);
-        if (!mdyn_all_finite(tau, n)) {
+        mdyni_rnea_core(model, data, q, qd, NULL, NULL, tau);
+        if (!mdyni_all_finite(tau, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }
     if (rc != MDYN_OK) {
-        mdyn_zero(tau, n);
+        mdyni_zero(tau, n);
     }
     return rc;
 }

@@ -29,9 +29,9 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    rc = mdyn_first_nonfinite(n, q, qd, NULL, NULL, NULL);
+    rc = mdyni_first_nonfinite(n, q, qd, NULL, NULL, NULL);
     if (rc != MDYN_OK) {
-        mdyn_zero(C, n * n);
+        mdyni_zero(C, n * n);
         return rc;
     }
 
@@ -41,7 +41,7 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
         mdyn_real *v = data->v[i];
         mdyn_real I6[36];
         int c;
-        mdyn_joint_xform(jt, q[i], &data->X[i]);
+        mdyni_joint_xform(jt, q[i], &data->X[i]);
         if (jt->parent < 0) {
             for (k = 0; k < 6; ++k) {
                 v[k] = ZERO;
@@ -51,7 +51,7 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
         }
         joint_add_subspace(jt, qd[i], v);
         data->Ic[i] = jt->body;
-        mdyn_inertia_to_mat6(&jt->body, I6);
+        mdyni_inertia_to_mat6(&jt->body, I6);
         for (c = 0; c < 6; ++c) {
             mdyn_real col[6];
             mdyn_real out[6];
@@ -65,7 +65,7 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
             }
         }
     }
-    mdyn_zero(C, n * n);
+    mdyni_zero(C, n * n);
 
     /* Backward: composites are complete when joint i is reached. */
     for (i = n - 1; i >= 0; --i) {
@@ -113,12 +113,12 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
             C[(j * n) + i] = joint_project(jp, F3);
         }
         if (jt->parent >= 0) {
-            mdyn_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
-            mdyn_mat6_to_parent_add(&data->X[i], data->B[i], data->B[jt->parent]);
+            mdyni_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
+            mdyni_mat6_to_parent_add(&data->X[i], data->B[i], data->B[jt->parent]);
         }
     }
-    if (!mdyn_all_finite(C, n * n)) {
-        mdyn_zero(C, n * n);
+    if (!mdyni_all_finite(C, n * n)) {
+        mdyni_zero(C, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

@@ -17,16 +17,16 @@ int mdyn_mass_matrix(const mdyn_model *model, mdyn_mass_data *data, const mdyn_r
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    if (!mdyn_all_finite(q, n)) {
-        mdyn_zero(M, n * n);
+    if (!mdyni_all_finite(q, n)) {
+        mdyni_zero(M, n * n);
         return MDYN_ERR_NONFINITE_Q;
     }
 
     for (i = 0; i < n; ++i) {
-        mdyn_joint_xform(&model->joint[i], q[i], &data->X[i]);
+        mdyni_joint_xform(&model->joint[i], q[i], &data->X[i]);
         data->Ic[i] = model->joint[i].body;
     }
-    mdyn_zero(M, n * n);
+    mdyni_zero(M, n * n);
 
     /* Descendants have higher indices, so Ic[i] is complete when reached. */
     for (i = n - 1; i >= 0; --i) {
@@ -49,11 +49,11 @@ int mdyn_mass_matrix(const mdyn_model *model, mdyn_mass_data *data, const mdyn_r
             v6_copy(Fp, F);
         }
         if (jt->parent >= 0) {
-            mdyn_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
+            mdyni_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
         }
     }
-    if (!mdyn_all_finite(M, n * n)) {
-        mdyn_zero(M, n * n);
+    if (!mdyni_all_finite(M, n * n)) {
+        mdyni_zero(M, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

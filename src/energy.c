@@ -23,7 +23,7 @@ int mdyn_energy(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, co
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    rc = mdyn_first_nonfinite(n, q, qd, NULL, NULL, NULL);
+    rc = mdyni_first_nonfinite(n, q, qd, NULL, NULL, NULL);
 
     if (rc == MDYN_OK) {
         int i;
@@ -36,7 +36,7 @@ int mdyn_energy(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, co
             const mdyn_real *g_parent = (jt->parent < 0) ? model->gravity : data->a[jt->parent];
             const mdyn_real s_parent = (jt->parent < 0) ? ZERO : data->a[jt->parent][3];
             mdyn_real Iv[6];
-            mdyn_joint_xform(jt, q[i], &data->X[i]);
+            mdyni_joint_xform(jt, q[i], &data->X[i]);
             if (jt->parent < 0) {
                 for (k = 0; k < 6; ++k) {
                     v[k] = ZERO;

@@ -3,7 +3,7 @@
  */
 #include "mdyn_internal.h"
 
-int mdyn_path_to_root(const mdyn_model *model, int link, int path[MDYN_MAX_DOF])
+int mdyni_path_to_root(const mdyn_model *model, int link, int path[MDYN_MAX_DOF])
 {
     int len = 0;
     int j = link;
@@ -15,7 +15,7 @@ int mdyn_path_to_root(const mdyn_model *model, int link, int path[MDYN_MAX_DOF])
     return len;
 }
 
-void mdyn_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3])
+void mdyni_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3])
 {
     /* (R, p) <- (R, p) * (E^T, r): p += R r, R = R E^T */
     mdyn_real Rn[9];
@@ -52,7 +52,7 @@ int mdyn_fk(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int li
     if ((link < 0) || (link >= model->n)) {
         return MDYN_ERR_BAD_INDEX;
     }
-    if (!mdyn_all_finite(q, model->n)) {
+    if (!mdyni_all_finite(q, model->n)) {
         return MDYN_ERR_NONFINITE_Q;
     }
     for (k = 0; k < 9; ++k) {
@@ -61,13 +61,13 @@ int mdyn_fk(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int li
     p[0] = ZERO;
     p[1] = ZERO;
     p[2] = ZERO;
-    len = mdyn_path_to_root(model, link, path);
+    len = mdyni_path_to_root(model, link, path);
     for (k = len - 1; k >= 0; --k) {
         const int j = path[k];
-        mdyn_joint_xform(&model->joint[j], q[j], &data->X[j]);
-        mdyn_pose_step(&data->X[j], R, p);
+        mdyni_joint_xform(&model->joint[j], q[j], &data->X[j]);
+        mdyni_pose_step(&data->X[j], R, p);
     }
-    if (!mdyn_all_finite(R, 9) || !mdyn_all_finite(p, 3)) {
+    if (!mdyni_all_finite(R, 9) || !mdyni_all_finite(p, 3)) {
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

@@ -16,8 +16,8 @@ int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    if (!mdyn_all_finite(qd, n)) {
-        mdyn_zero(tau, n);
+    if (!mdyni_all_finite(qd, n)) {
+        mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_QD;
     }
     for (i = 0; i < n; ++i) {
@@ -38,8 +38,8 @@ int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
         }
         tau[i] = t;
     }
-    if (!mdyn_all_finite(tau, n)) {
-        mdyn_zero(tau, n);
+    if (!mdyni_all_finite(tau, n)) {
+        mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

@@ -25,7 +25,7 @@ static inline void to_child(const mdyn_joint *jt, mdyn_real s, mdyn_real c, cons
     if (jt->type == MDYN_JOINT_PRISMATIC) {
         v3_copy(t, y);
     } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyn_axis_plane[jt->axis_code];
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
         const int k = plane[0];
         const int a = plane[1];
         const int b = plane[2];
@@ -52,7 +52,7 @@ static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, con
     if (jt->type == MDYN_JOINT_PRISMATIC) {
         v3_copy(y, t);
     } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyn_axis_plane[jt->axis_code];
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
         const int k = plane[0];
         const int a = plane[1];
         const int b = plane[2];
@@ -84,8 +84,8 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    if (!mdyn_all_finite(q, n)) {
-        mdyn_zero(tau, n);
+    if (!mdyni_all_finite(q, n)) {
+        mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_Q;
     }
 
@@ -144,8 +144,8 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             acc[3] = mdyn_add(acc[3], mdyn_madd(h[2], mh[0], r[2]));
         }
     }
-    if (!mdyn_all_finite(tau, n)) {
-        mdyn_zero(tau, n);
+    if (!mdyni_all_finite(tau, n)) {
+        mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

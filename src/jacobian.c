@@ -30,14 +30,12 @@ int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, 
     if ((link < 0) || (link >= n)) {
         return MDYN_ERR_BAD_INDEX;
     }
-    if (!mdyn_all_finite(q, n)) {
+    if (!mdyni_all_finite(q, n)) {
         rc = MDYN_ERR_NONFINITE_Q;
-    } else if (!mdyn_all_finite(point, 3)) {
+    } else if (!mdyni_all_finite(point, 3)) {
         rc = MDYN_ERR_NONFINITE_ARG;
-    } else {
-        /* every input is finite */
     }
-    mdyn_zero(J, 6 * n);
+    mdyni_zero(J, 6 * n);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -48,13 +46,13 @@ int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, 
     o[0] = ZERO;
     o[1] = ZERO;
     o[2] = ZERO;
-    len = mdyn_path_to_root(model, link, path);
+    len = mdyni_path_to_root(model, link, path);
     for (k = len - 1; k >= 0; --k) {
         const int j = path[k];
         const mdyn_joint *jt = &model->joint[j];
         mdyn_real a[3];
-        mdyn_joint_xform(jt, q[j], &data->X[j]);
-        mdyn_pose_step(&data->X[j], R, o);
+        mdyni_joint_xform(jt, q[j], &data->X[j]);
+        mdyni_pose_step(&data->X[j], R, o);
         m3_mul_v3(R, jt->axis, a);
         if (jt->type == MDYN_JOINT_REVOLUTE) {
             mdyn_real ao[3];
@@ -82,8 +80,8 @@ int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, 
             }
         }
     }
-    if (!mdyn_all_finite(J, 6 * n)) {
-        mdyn_zero(J, 6 * n);
+    if (!mdyni_all_finite(J, 6 * n)) {
+        mdyni_zero(J, 6 * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

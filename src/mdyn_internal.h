@@ -1,7 +1,9 @@
 /*
  * mdyn_internal.h - helpers shared by the algorithm sources: 3-vectors,
  * 3x3 matrices, spatial (6D) operations and the per-joint transform. Not
- * installed. All arithmetic goes through the scalar layer.
+ * installed. All arithmetic goes through the scalar layer. Functions shared
+ * between sources carry the internal prefix mdyni_ (the public API is
+ * mdyn_); everything else is static.
  *
  * Notation: a twist m = (lin, ang) = (m[0..2], m[3..5]); a wrench
  * f = (force, moment) = (f[0..2], f[3..5]). X = (E, r) maps parent
@@ -125,14 +127,14 @@ static inline void sym3_mul_v3(const mdyn_real S[6], const mdyn_real a[3], mdyn_
 /* For a coordinate axis code: the axis index k and the indices (a, b) of the
  * rotation plane, (k, a, b) cyclic. A table, because % 3 on the hot path
  * costs more than the rotation itself. */
-extern const unsigned char mdyn_axis_plane[6][3]; /* defined in spatial.c */
+extern const unsigned char mdyni_axis_plane[6][3]; /* defined in spatial.c */
 
 /*
  * X = (E, r) of joint j at position qj: E = (R0 Rj(qj))^T, r = p0 (revolute)
  * or p0 + R0 axis qj (prismatic). One sin/cos for a revolute joint; 12
  * multiplications for a coordinate axis, 45 for a general one.
  */
-void mdyn_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X);
+void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X);
 
 /* Twist transform parent -> child: out = X m. out must not alias m. */
 static inline void xform_motion(const mdyn_xform *X, const mdyn_real m[6], mdyn_real out[6])
@@ -204,7 +206,7 @@ static inline void mat6t_mul(const mdyn_real A[36], const mdyn_real x[6], mdyn_r
 
 /* out = E^T S E for a symmetric S (packed ixx ixy ixz iyy iyz izz); out
  * packed. Defined in spatial.c. */
-void mdyn_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real out[6]);
+void mdyni_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real out[6]);
 
 /* Twist cross twist: out = v x m (out must not alias). */
 static inline void motion_cross(const mdyn_real v[6], const mdyn_real m[6], mdyn_real out[6])
@@ -266,49 +268,49 @@ static inline void joint_add_subspace(const mdyn_joint *jt, mdyn_real s, mdyn_re
 
 /* Transforms a body inertia from the child frame to the parent frame and
  * adds it: acc += X^T I X. */
-void mdyn_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I, mdyn_body_inertia *acc);
+void mdyni_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I, mdyn_body_inertia *acc);
 
 /* Full 6x6 spatial matrix (force <- motion, row-major, [lin; ang] blocks)
  * transformed to the parent frame and added: acc += X^T A X. */
-void mdyn_mat6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36]);
+void mdyni_mat6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36]);
 
 /* The same for a symmetric A (an articulated inertia), about half the work. */
-void mdyn_sym6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36]);
+void mdyni_sym6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36]);
 
 /* 6x6 form of a body inertia. */
-void mdyn_inertia_to_mat6(const mdyn_body_inertia *I, mdyn_real A[36]);
+void mdyni_inertia_to_mat6(const mdyn_body_inertia *I, mdyn_real A[36]);
 
 /* RNEA without argument checks; qdd == NULL means zero acceleration and no
  * armature term, fext == NULL no external wrenches. Defined in rnea.c. */
-void mdyn_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
+void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
                     const mdyn_real *qdd, const mdyn_real *fext, mdyn_real *tau);
 
 /* Fills path[] with link, its parent, ... up to the root joint; returns the
  * length. Defined in fk.c. */
-int mdyn_path_to_root(const mdyn_model *model, int link, int path[MDYN_MAX_DOF]);
+int mdyni_path_to_root(const mdyn_model *model, int link, int path[MDYN_MAX_DOF]);
 
 /* (R, p) <- (R, p) * X^-1: from the pose of a parent frame in the base to
  * that of the child frame. Defined in fk.c. */
-void mdyn_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3]);
+void mdyni_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3]);
 
 /* ---- Model validation (model_check.c) ----------------------------------- */
 
 /* MDYN_OK, MDYN_ERR_NONFINITE_MODEL or MDYN_ERR_BAD_ROTATION. */
-int mdyn_check_rotation(const mdyn_real R[9]);
+int mdyni_check_rotation(const mdyn_real R[9]);
 /* MDYN_OK, MDYN_ERR_NONFINITE_MODEL or MDYN_ERR_BAD_AXIS. */
-int mdyn_check_axis(const mdyn_real axis[3]);
-mdyn_axis_code mdyn_classify_axis(const mdyn_real axis[3]);
+int mdyni_check_axis(const mdyn_real axis[3]);
+mdyn_axis_code mdyni_classify_axis(const mdyn_real axis[3]);
 /* MDYN_OK, _NONFINITE_MODEL, _NEGATIVE_MASS, _INERTIA_NOT_PSD, _INERTIA_TRIANGLE. */
-int mdyn_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real inertia[6]);
-int mdyn_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real coulomb, mdyn_real coulomb_rate);
-int mdyn_check_limits(mdyn_real q_min, mdyn_real q_max, mdyn_real qd_max, mdyn_real tau_max);
+int mdyni_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real inertia[6]);
+int mdyni_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real coulomb, mdyn_real coulomb_rate);
+int mdyni_check_limits(mdyn_real q_min, mdyn_real q_max, mdyn_real qd_max, mdyn_real tau_max);
 /* Derived body inertia (about the joint origin) of link + payload. */
-void mdyn_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload, mdyn_body_inertia *body);
+void mdyni_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload, mdyn_body_inertia *body);
 
 /* ---- Argument checks ----------------------------------------------------- */
 
 /* 1 if every one of x[0..n-1] is finite. */
-int mdyn_all_finite(const mdyn_real *x, int n);
+int mdyni_all_finite(const mdyn_real *x, int n);
 
 /* Common prologue: MDYN_ERR_NULL / MDYN_ERR_TOO_MANY_JOINTS or MDYN_OK. */
 static inline int check_model_ptr(const mdyn_model *model, const void *data)
@@ -324,10 +326,10 @@ static inline int check_model_ptr(const mdyn_model *model, const void *data)
 
 /* The code of the first non-finite input among the non-NULL arrays (q, qd,
  * qdd, tau: n reals; fext: 6n), checked in that order; MDYN_OK if none. */
-int mdyn_first_nonfinite(int n, const mdyn_real *q, const mdyn_real *qd, const mdyn_real *qdd,
+int mdyni_first_nonfinite(int n, const mdyn_real *q, const mdyn_real *qd, const mdyn_real *qdd,
                          const mdyn_real *tau, const mdyn_real *fext);
 
 /* Zeroes out[0..n-1] (torque outputs on error). */
-void mdyn_zero(mdyn_real *out, int n);
+void mdyni_zero(mdyn_real *out, int n);
 
 #endif /* MDYN_INTERNAL_H */

@@ -29,7 +29,7 @@ static void joint_reset(mdyn_joint *jt)
         jt->link.inertia[k] = ZERO;
         jt->payload.inertia[k] = ZERO;
     }
-    mdyn_body_from_parts(&jt->link, &jt->payload, &jt->body);
+    mdyni_body_from_parts(&jt->link, &jt->payload, &jt->body);
     jt->armature = ZERO;
     jt->viscous = ZERO;
     jt->coulomb = ZERO;
@@ -73,14 +73,14 @@ int mdyn_model_add_joint(mdyn_model *m, int parent, mdyn_joint_type type, const 
     if ((type != MDYN_JOINT_REVOLUTE) && (type != MDYN_JOINT_PRISMATIC)) {
         return MDYN_ERR_BAD_JOINT_TYPE;
     }
-    if (!mdyn_all_finite(R, 9) || !mdyn_all_finite(p, 3) || !mdyn_all_finite(axis, 3)) {
+    if (!mdyni_all_finite(R, 9) || !mdyni_all_finite(p, 3) || !mdyni_all_finite(axis, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    rc = mdyn_check_rotation(R);
+    rc = mdyni_check_rotation(R);
     if (rc != MDYN_OK) {
         return rc;
     }
-    rc = mdyn_check_axis(axis);
+    rc = mdyni_check_axis(axis);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -95,7 +95,7 @@ int mdyn_model_add_joint(mdyn_model *m, int parent, mdyn_joint_type type, const 
     }
     {
         /* Snap to an exact coordinate axis when the other components are 0. */
-        const mdyn_axis_code code = mdyn_classify_axis(u);
+        const mdyn_axis_code code = mdyni_classify_axis(u);
         int zeros = 0;
         int big = 0;
         for (k = 0; k < 3; ++k) {
@@ -122,7 +122,7 @@ int mdyn_model_add_joint(mdyn_model *m, int parent, mdyn_joint_type type, const 
         jt->pos[k] = p[k];
         jt->axis[k] = u[k];
     }
-    jt->axis_code = mdyn_classify_axis(jt->axis);
+    jt->axis_code = mdyni_classify_axis(jt->axis);
     m->n = idx + 1;
     return idx;
 }
@@ -149,7 +149,7 @@ static int set_inertia(mdyn_inertia *dst, mdyn_real mass, const mdyn_real com[3]
     if ((com == NULL) || (inertia == NULL)) {
         return MDYN_ERR_NULL;
     }
-    rc = mdyn_check_inertia(mass, com, inertia);
+    rc = mdyni_check_inertia(mass, com, inertia);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -177,7 +177,7 @@ static int set_body_part(mdyn_model *m, int joint, int payload, mdyn_real mass, 
     if (rc != MDYN_OK) {
         return rc;
     }
-    mdyn_body_from_parts(&jt->link, &jt->payload, &jt->body);
+    mdyni_body_from_parts(&jt->link, &jt->payload, &jt->body);
     return MDYN_OK;
 }
 
@@ -210,7 +210,7 @@ static void inertia_from_frame(const mdyn_real R[9], const mdyn_real p[3], const
         }
     }
     /* I' = R I R^T = (R^T)^T I (R^T) */
-    mdyn_sym3_rotate_t(Rt, inertia, inertia_out);
+    mdyni_sym3_rotate_t(Rt, inertia, inertia_out);
 }
 
 static int check_frame(const mdyn_real R[9], const mdyn_real p[3], const mdyn_real com[3],
@@ -220,10 +220,10 @@ static int check_frame(const mdyn_real R[9], const mdyn_real p[3], const mdyn_re
     if ((R == NULL) || (p == NULL) || (com == NULL) || (inertia == NULL)) {
         return MDYN_ERR_NULL;
     }
-    if (!mdyn_all_finite(p, 3)) {
+    if (!mdyni_all_finite(p, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    rc = mdyn_check_rotation(R);
+    rc = mdyni_check_rotation(R);
     return rc;
 }
 
@@ -241,7 +241,7 @@ int mdyn_model_set_link_inertia_in_frame(mdyn_model *m, int joint, const mdyn_re
     if (rc != MDYN_OK) {
         return rc;
     }
-    rc = mdyn_check_inertia(mass, com, inertia);
+    rc = mdyni_check_inertia(mass, com, inertia);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -276,7 +276,7 @@ int mdyn_model_merge_fixed_body(mdyn_model *m, int parent, const mdyn_real R[9],
     if (rc != MDYN_OK) {
         return rc;
     }
-    rc = mdyn_check_inertia(mass, com, inertia);
+    rc = mdyni_check_inertia(mass, com, inertia);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -329,7 +329,7 @@ int mdyn_model_set_gravity(mdyn_model *m, const mdyn_real g[3])
     if ((m == NULL) || (g == NULL)) {
         return MDYN_ERR_NULL;
     }
-    if (!mdyn_all_finite(g, 3)) {
+    if (!mdyni_all_finite(g, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
     v3_copy(g, m->gravity);
@@ -343,7 +343,7 @@ int mdyn_model_set_armature(mdyn_model *m, int joint, mdyn_real armature)
     if (rc != MDYN_OK) {
         return rc;
     }
-    rc = mdyn_check_joint_params(armature, jt->viscous, jt->coulomb, jt->coulomb_rate);
+    rc = mdyni_check_joint_params(armature, jt->viscous, jt->coulomb, jt->coulomb_rate);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -367,7 +367,7 @@ int mdyn_model_set_friction(mdyn_model *m, int joint, mdyn_real viscous, mdyn_re
         return MDYN_ERR_BAD_JOINT_PARAM;
     }
     rate = mdyn_recip(coulomb_velocity); /* set once, so friction needs no division */
-    rc = mdyn_check_joint_params(jt->armature, viscous, coulomb, rate);
+    rc = mdyni_check_joint_params(jt->armature, viscous, coulomb, rate);
     if (rc != MDYN_OK) {
         return rc;
     }
@@ -385,7 +385,7 @@ int mdyn_model_set_limits(mdyn_model *m, int joint, mdyn_real q_min, mdyn_real q
     if (rc != MDYN_OK) {
         return rc;
     }
-    rc = mdyn_check_limits(q_min, q_max, qd_max, tau_max);
+    rc = mdyni_check_limits(q_min, q_max, qd_max, tau_max);
     if (rc != MDYN_OK) {
         return rc;
     }

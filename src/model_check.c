@@ -4,13 +4,13 @@
  */
 #include "mdyn_internal.h"
 
-int mdyn_check_rotation(const mdyn_real R[9])
+int mdyni_check_rotation(const mdyn_real R[9])
 {
     /* R^T R = 1 within MDYN_CHECK_TOL, and det R = +1 (not a reflection). */
     int i;
     int j;
     mdyn_real det;
-    if (!mdyn_all_finite(R, 9)) {
+    if (!mdyni_all_finite(R, 9)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
     for (i = 0; i < 3; ++i) {
@@ -33,7 +33,7 @@ int mdyn_check_rotation(const mdyn_real R[9])
     return MDYN_OK;
 }
 
-mdyn_axis_code mdyn_classify_axis(const mdyn_real axis[3])
+mdyn_axis_code mdyni_classify_axis(const mdyn_real axis[3])
 {
     static const mdyn_axis_code positive[3] = {MDYN_AXIS_X, MDYN_AXIS_Y, MDYN_AXIS_Z};
     static const mdyn_axis_code negative[3] = {MDYN_AXIS_NEG_X, MDYN_AXIS_NEG_Y, MDYN_AXIS_NEG_Z};
@@ -53,9 +53,9 @@ mdyn_axis_code mdyn_classify_axis(const mdyn_real axis[3])
     return MDYN_AXIS_GENERAL;
 }
 
-int mdyn_check_axis(const mdyn_real axis[3])
+int mdyni_check_axis(const mdyn_real axis[3])
 {
-    if (!mdyn_all_finite(axis, 3)) {
+    if (!mdyni_all_finite(axis, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
     if (mdyn_abs(mdyn_sub(v3_dot(axis, axis), ONE)) > MDYN_AXIS_TOL) {
@@ -95,12 +95,12 @@ static int sym3_is_psd(const mdyn_real S[6], mdyn_real scale)
     return det >= -tol3;
 }
 
-int mdyn_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real inertia[6])
+int mdyni_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real inertia[6])
 {
     mdyn_real tr;
     mdyn_real half_tr;
     mdyn_real sigma[6];
-    if (!mdyn_isfinite(mass) || !mdyn_all_finite(com, 3) || !mdyn_all_finite(inertia, 6)) {
+    if (!mdyn_isfinite(mass) || !mdyni_all_finite(com, 3) || !mdyni_all_finite(inertia, 6)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
     if (mass < ZERO) {
@@ -125,7 +125,7 @@ int mdyn_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real i
     return MDYN_OK;
 }
 
-void mdyn_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload, mdyn_body_inertia *body)
+void mdyni_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload, mdyn_body_inertia *body)
 {
     const mdyn_inertia *part[2];
     int p;
@@ -174,30 +174,30 @@ static int joint_all_finite(const mdyn_joint *jt)
     int p;
     parts[0] = &jt->link;
     parts[1] = &jt->payload;
-    if (!mdyn_all_finite(jt->rot, 9) || !mdyn_all_finite(jt->pos, 3) || !mdyn_all_finite(jt->axis, 3)) {
+    if (!mdyni_all_finite(jt->rot, 9) || !mdyni_all_finite(jt->pos, 3) || !mdyni_all_finite(jt->axis, 3)) {
         return 0;
     }
     for (p = 0; p < 2; ++p) {
-        if (!mdyn_isfinite(parts[p]->mass) || !mdyn_all_finite(parts[p]->com, 3) ||
-            !mdyn_all_finite(parts[p]->inertia, 6)) {
+        if (!mdyn_isfinite(parts[p]->mass) || !mdyni_all_finite(parts[p]->com, 3) ||
+            !mdyni_all_finite(parts[p]->inertia, 6)) {
             return 0;
         }
     }
-    if (!mdyn_isfinite(jt->body.mass) || !mdyn_all_finite(jt->body.h, 3) ||
-        !mdyn_all_finite(jt->body.inertia_o, 6)) {
+    if (!mdyn_isfinite(jt->body.mass) || !mdyni_all_finite(jt->body.h, 3) ||
+        !mdyni_all_finite(jt->body.inertia_o, 6)) {
         return 0;
     }
     {
         const mdyn_real rest[7] = {jt->armature, jt->viscous, jt->coulomb, jt->coulomb_rate,
                                    jt->q_min,    jt->q_max,   jt->qd_max};
-        if (!mdyn_all_finite(rest, 7) || !mdyn_isfinite(jt->tau_max)) {
+        if (!mdyni_all_finite(rest, 7) || !mdyn_isfinite(jt->tau_max)) {
             return 0;
         }
     }
     return 1;
 }
 
-int mdyn_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real coulomb, mdyn_real coulomb_rate)
+int mdyni_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real coulomb, mdyn_real coulomb_rate)
 {
     if (!mdyn_isfinite(armature) || !mdyn_isfinite(viscous) || !mdyn_isfinite(coulomb) ||
         !mdyn_isfinite(coulomb_rate)) {
@@ -209,7 +209,7 @@ int mdyn_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real cou
     return MDYN_OK;
 }
 
-int mdyn_check_limits(mdyn_real q_min, mdyn_real q_max, mdyn_real qd_max, mdyn_real tau_max)
+int mdyni_check_limits(mdyn_real q_min, mdyn_real q_max, mdyn_real qd_max, mdyn_real tau_max)
 {
     if (!mdyn_isfinite(q_min) || !mdyn_isfinite(q_max) || !mdyn_isfinite(qd_max) || !mdyn_isfinite(tau_max)) {
         return MDYN_ERR_NONFINITE_MODEL;
@@ -226,8 +226,8 @@ static int check_derived(const mdyn_joint *jt)
     mdyn_body_inertia body;
     int rc = MDYN_OK;
     int k;
-    mdyn_body_from_parts(&jt->link, &jt->payload, &body);
-    if ((jt->axis_code != mdyn_classify_axis(jt->axis)) || !close_to(jt->body.mass, body.mass)) {
+    mdyni_body_from_parts(&jt->link, &jt->payload, &body);
+    if ((jt->axis_code != mdyni_classify_axis(jt->axis)) || !close_to(jt->body.mass, body.mass)) {
         rc = MDYN_ERR_STALE_MODEL;
     }
     for (k = 0; k < 3; ++k) {
@@ -254,22 +254,22 @@ static int check_joint(const mdyn_joint *jt, int index)
     } else if ((jt->type != MDYN_JOINT_REVOLUTE) && (jt->type != MDYN_JOINT_PRISMATIC)) {
         rc = MDYN_ERR_BAD_JOINT_TYPE;
     } else {
-        rc = mdyn_check_rotation(jt->rot);
+        rc = mdyni_check_rotation(jt->rot);
     }
     if (rc == MDYN_OK) {
-        rc = mdyn_check_axis(jt->axis);
+        rc = mdyni_check_axis(jt->axis);
     }
     if (rc == MDYN_OK) {
-        rc = mdyn_check_inertia(jt->link.mass, jt->link.com, jt->link.inertia);
+        rc = mdyni_check_inertia(jt->link.mass, jt->link.com, jt->link.inertia);
     }
     if (rc == MDYN_OK) {
-        rc = mdyn_check_inertia(jt->payload.mass, jt->payload.com, jt->payload.inertia);
+        rc = mdyni_check_inertia(jt->payload.mass, jt->payload.com, jt->payload.inertia);
     }
     if (rc == MDYN_OK) {
-        rc = mdyn_check_joint_params(jt->armature, jt->viscous, jt->coulomb, jt->coulomb_rate);
+        rc = mdyni_check_joint_params(jt->armature, jt->viscous, jt->coulomb, jt->coulomb_rate);
     }
     if (rc == MDYN_OK) {
-        rc = mdyn_check_limits(jt->q_min, jt->q_max, jt->qd_max, jt->tau_max);
+        rc = mdyni_check_limits(jt->q_min, jt->q_max, jt->qd_max, jt->tau_max);
     }
     if (rc == MDYN_OK) {
         rc = check_derived(jt);
@@ -287,7 +287,7 @@ int mdyn_model_check(const mdyn_model *m)
     if ((m->n < 0) || (m->n > MDYN_MAX_DOF)) {
         return MDYN_ERR_TOO_MANY_JOINTS;
     }
-    if (!mdyn_all_finite(m->gravity, 3)) {
+    if (!mdyni_all_finite(m->gravity, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
     for (i = 0; (i < m->n) && (rc == MDYN_OK); ++i) {

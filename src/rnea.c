@@ -5,7 +5,7 @@
  */
 #include "mdyn_internal.h"
 
-void mdyn_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
+void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
                     const mdyn_real *qdd, const mdyn_real *fext, mdyn_real *tau)
 {
     const int n = model->n;
@@ -20,7 +20,7 @@ void mdyn_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q
         mdyn_real *f = data->f[i];
         mdyn_real t[3];
         mdyn_real Iv[6];
-        mdyn_joint_xform(jt, q[i], &data->X[i]);
+        mdyni_joint_xform(jt, q[i], &data->X[i]);
         if (jt->parent < 0) {
             /* Base at rest, accelerating upwards at -g. */
             mdyn_real g[3];
@@ -89,15 +89,15 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, cons
         return MDYN_ERR_NULL;
     }
     n = model->n;
-    rc = mdyn_first_nonfinite(n, q, qd, qdd, NULL, fext);
+    rc = mdyni_first_nonfinite(n, q, qd, qdd, NULL, fext);
     if (rc == MDYN_OK) {
-        mdyn_rnea_core(model, data, q, qd, qdd, fext, tau);
-        if (!mdyn_all_finite(tau, n)) {
+        mdyni_rnea_core(model, data, q, qd, qdd, fext, tau);
+        if (!mdyni_all_finite(tau, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }
     if (rc != MDYN_OK) {
-        mdyn_zero(tau, n);
+        mdyni_zero(tau, n);
     }
     return rc;
 }

@@ -4,10 +4,10 @@
  */
 #include "mdyn_internal.h"
 
-const unsigned char mdyn_axis_plane[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
+const unsigned char mdyni_axis_plane[6][3] = {{0, 1, 2}, {1, 2, 0}, {2, 0, 1},
                                              {0, 1, 2}, {1, 2, 0}, {2, 0, 1}};
 
-void mdyn_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
+void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
 {
     const mdyn_real *R0 = jt->rot;
     mdyn_real *E = X->rot;
@@ -32,7 +32,7 @@ void mdyn_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
          * column a of R0 Rot is c R0_a + s R0_b, column b is -s R0_a + c R0_b,
          * column k is R0_k; E = (R0 Rot)^T takes them as rows. */
         const int code = (int)jt->axis_code;
-        const unsigned char *plane = mdyn_axis_plane[code];
+        const unsigned char *plane = mdyni_axis_plane[code];
         const int k = plane[0];
         const int a = plane[1];
         const int b = plane[2];
@@ -83,7 +83,7 @@ void mdyn_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
     }
 }
 
-void mdyn_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real out[6])
+void mdyni_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real out[6])
 {
     mdyn_real T[9]; /* T = S E */
     mdyn_real col[3];
@@ -104,7 +104,7 @@ void mdyn_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real ou
     out[5] = mdyn_madd(mdyn_madd(mdyn_mul(E[2], T[2]), E[5], T[5]), E[8], T[8]);
 }
 
-void mdyn_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I, mdyn_body_inertia *acc)
+void mdyni_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I, mdyn_body_inertia *acc)
 {
     /* With h' = E^T h and Io' = E^T Io E (child origin, parent axes):
      * h_p = h' + m r and, by the parallel-axis theorem written without
@@ -115,7 +115,7 @@ void mdyn_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I,
     mdyn_real rr;
     mdyn_real rh2;
     m3t_mul_v3(X->rot, I->h, h);
-    mdyn_sym3_rotate_t(X->rot, I->inertia_o, Io);
+    mdyni_sym3_rotate_t(X->rot, I->inertia_o, Io);
     rr = v3_dot(r, r);
     rh2 = mdyn_mul(MDYN_REAL_C(2.0), v3_dot(r, h));
     acc->mass = mdyn_add(acc->mass, I->mass);
@@ -140,7 +140,7 @@ void mdyn_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I,
     }
 }
 
-void mdyn_inertia_to_mat6(const mdyn_body_inertia *I, mdyn_real A[36])
+void mdyni_inertia_to_mat6(const mdyn_body_inertia *I, mdyn_real A[36])
 {
     /* [[m 1, -[h]x], [[h]x, Io]] in [lin; ang] order */
     const mdyn_real *h = I->h;
@@ -240,7 +240,7 @@ static void skew_right(const mdyn_real Z[9], const mdyn_real r[3], mdyn_real out
     }
 }
 
-void mdyn_mat6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36])
+void mdyni_mat6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36])
 {
     /* X^T A X with X = Rot(E) T(r): rotate every block (E^T Z E), then with
      * R = [r]x: (0,0) += A00, (0,1) += A01 - A00 R, (1,0) += A10 + R A00,
@@ -309,9 +309,9 @@ static void m3_rotate_t_sym(const mdyn_real E[9], const mdyn_real Z[9], mdyn_rea
     }
 }
 
-void mdyn_sym6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36])
+void mdyni_sym6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_real acc[36])
 {
-    /* As mdyn_mat6_to_parent_add, using A10 = A01^T and the symmetry of A00
+    /* As mdyni_mat6_to_parent_add, using A10 = A01^T and the symmetry of A00
      * and A11: with P = R A01, (1,1) += A11 + P + P^T - R A00 R, and the
      * (1,0) block is the transpose of the (0,1) block. */
     const mdyn_real *r = X->pos;
@@ -360,7 +360,7 @@ void mdyn_sym6_to_parent_add(const mdyn_xform *X, const mdyn_real A[36], mdyn_re
     }
 }
 
-int mdyn_all_finite(const mdyn_real *x, int n)
+int mdyni_all_finite(const mdyn_real *x, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {
@@ -371,27 +371,25 @@ int mdyn_all_finite(const mdyn_real *x, int n)
     return 1;
 }
 
-int mdyn_first_nonfinite(int n, const mdyn_real *q, const mdyn_real *qd, const mdyn_real *qdd,
+int mdyni_first_nonfinite(int n, const mdyn_real *q, const mdyn_real *qd, const mdyn_real *qdd,
                          const mdyn_real *tau, const mdyn_real *fext)
 {
     int rc = MDYN_OK;
-    if ((q != NULL) && !mdyn_all_finite(q, n)) {
+    if ((q != NULL) && !mdyni_all_finite(q, n)) {
         rc = MDYN_ERR_NONFINITE_Q;
-    } else if ((qd != NULL) && !mdyn_all_finite(qd, n)) {
+    } else if ((qd != NULL) && !mdyni_all_finite(qd, n)) {
         rc = MDYN_ERR_NONFINITE_QD;
-    } else if ((qdd != NULL) && !mdyn_all_finite(qdd, n)) {
+    } else if ((qdd != NULL) && !mdyni_all_finite(qdd, n)) {
         rc = MDYN_ERR_NONFINITE_QDD;
-    } else if ((tau != NULL) && !mdyn_all_finite(tau, n)) {
+    } else if ((tau != NULL) && !mdyni_all_finite(tau, n)) {
         rc = MDYN_ERR_NONFINITE_TAU;
-    } else if ((fext != NULL) && !mdyn_all_finite(fext, 6 * n)) {
+    } else if ((fext != NULL) && !mdyni_all_finite(fext, 6 * n)) {
         rc = MDYN_ERR_NONFINITE_FEXT;
-    } else {
-        /* every given input is finite */
     }
     return rc;
 }
 
-void mdyn_zero(mdyn_real *out, int n)
+void mdyni_zero(mdyn_real *out, int n)
 {
     int i;
     for (i = 0; i < n; ++i) {

@@ -234,8 +234,6 @@ static int open_socket(mdyn_socketcan *s)
         } else if ((ifr.ifr_flags & IFF_UP) == 0) {
             s->last_errno = ENETDOWN;
             rc = MDYN_ERR_CAN_IFACE_DOWN;
-        } else {
-            /* up */
         }
     }
     /* Filters: the ID plus the standard/extended bit; an empty list keeps
@@ -281,8 +279,6 @@ static int open_socket(mdyn_socketcan *s)
             } else {
                 s->fd_mode = 1;
             }
-        } else {
-            /* a classic-only interface: stay classic */
         }
     }
     if ((rc == MDYN_OK) && (bind(sock, (const struct sockaddr *)&addr, (socklen_t)sizeof(addr)) != 0)) {
@@ -593,8 +589,6 @@ static int read_one(mdyn_socketcan *s, mdyn_can_frame *frame)
                                                : (s->drops_pending + delta);
                         s->drop_count = drops;
                     }
-                } else {
-                    /* other control messages are ignored */
                 }
             }
             frame->timestamp_us = mono;

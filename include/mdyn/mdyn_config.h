@@ -66,6 +66,31 @@
 #endif
 
 /*
+ * Link-time configuration guard. The sizes of mdyn_model and the workspaces
+ * follow MDYN_MAX_DOF and the number type follows MDYN_SCALAR, so a program
+ * compiled with other settings than its library would read and write past
+ * the library's structs. To make that a link error instead, every public
+ * function of the core is declared under a name that carries the settings:
+ *   #define mdyn_gravity MDYN_CORE_API(mdyn_gravity)
+ * makes the symbol mdyn_gravity_SCALAR_double_MAX_DOF_8 in the default
+ * build, and a program built with -DMDYN_MAX_DOF=12 fails to link with
+ *   undefined reference to `mdyn_gravity_SCALAR_double_MAX_DOF_12'
+ * (the setting is named in the message). Source code, debuggers' argument
+ * lists and the documentation keep the plain names; the symbol tables show
+ * the long ones. The CAN layer, the controllers, the simulator and the
+ * programs' helpers do the same with their own settings (MDYN_CAN_API in
+ * mdyn_can_config.h, MDYN_CONTROL_API, MDYN_SIM_API, MDYN_PROGRAMS_API).
+ * MDYN_MAX_DOF must be written as a plain decimal number for this.
+ */
+/* MISRA deviation D2 (rule 20.10, docs/MISRA.md): the symbol names are made
+ * by token pasting. */
+/* cppcheck-suppress misra-c2012-20.10 */
+#define MDYN_PASTE3_(a, b, c) a##b##c
+#define MDYN_PASTE3(a, b, c) MDYN_PASTE3_(a, b, c)
+#define MDYN_CORE_ABI_TAG MDYN_PASTE(MDYN_PASTE3(_SCALAR_, MDYN_SCALAR, _MAX_DOF_), MDYN_MAX_DOF)
+#define MDYN_CORE_API(name) MDYN_PASTE(name, MDYN_CORE_ABI_TAG)
+
+/*
  * MDYN_ASSERT(x): internal consistency checks (never input validation, which
  * always returns an error code). Defaults to nothing so that the library
  * needs no assert.h; define it, e.g. to assert(x), in a debug build.

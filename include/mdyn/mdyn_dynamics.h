@@ -32,6 +32,19 @@
 
 #include "mdyn_model.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_rnea MDYN_CORE_API(mdyn_rnea)
+#define mdyn_gravity MDYN_CORE_API(mdyn_gravity)
+#define mdyn_bias MDYN_CORE_API(mdyn_bias)
+#define mdyn_friction MDYN_CORE_API(mdyn_friction)
+#define mdyn_coriolis_matrix MDYN_CORE_API(mdyn_coriolis_matrix)
+#define mdyn_mass_matrix MDYN_CORE_API(mdyn_mass_matrix)
+#define mdyn_forward_dynamics MDYN_CORE_API(mdyn_forward_dynamics)
+#define mdyn_energy MDYN_CORE_API(mdyn_energy)
+#define mdyn_fk MDYN_CORE_API(mdyn_fk)
+#define mdyn_jacobian MDYN_CORE_API(mdyn_jacobian)
+#define mdyn_step MDYN_CORE_API(mdyn_step)
+
 /* Joint transform child <- parent at the current q (derived per call). */
 typedef struct mdyn_xform {
     mdyn_real rot[9]; /* child <- parent rotation, row-major */

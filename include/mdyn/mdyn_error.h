@@ -9,6 +9,11 @@
 #ifndef MDYN_ERROR_H
 #define MDYN_ERROR_H
 
+#include "mdyn_config.h"
+
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_strerror MDYN_CORE_API(mdyn_strerror)
+
 #define MDYN_OK 0
 /* A required pointer argument is NULL. */
 #define MDYN_ERR_NULL (-2)

@@ -30,6 +30,23 @@
 #include "mdyn_scalar.h"
 #include "mdyn_error.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_model_init MDYN_CORE_API(mdyn_model_init)
+#define mdyn_model_add_joint MDYN_CORE_API(mdyn_model_add_joint)
+#define mdyn_model_set_link_inertia MDYN_CORE_API(mdyn_model_set_link_inertia)
+#define mdyn_model_set_link_inertia_in_frame MDYN_CORE_API(mdyn_model_set_link_inertia_in_frame)
+#define mdyn_model_merge_fixed_body MDYN_CORE_API(mdyn_model_merge_fixed_body)
+#define mdyn_model_set_payload MDYN_CORE_API(mdyn_model_set_payload)
+#define mdyn_model_set_gravity MDYN_CORE_API(mdyn_model_set_gravity)
+#define mdyn_model_set_armature MDYN_CORE_API(mdyn_model_set_armature)
+#define mdyn_model_set_friction MDYN_CORE_API(mdyn_model_set_friction)
+#define mdyn_model_set_limits MDYN_CORE_API(mdyn_model_set_limits)
+#define mdyn_model_check MDYN_CORE_API(mdyn_model_check)
+#define mdyn_rpy_to_matrix MDYN_CORE_API(mdyn_rpy_to_matrix)
+#define mdyn_pose_compose MDYN_CORE_API(mdyn_pose_compose)
+#define mdyn_model_add_dh_chain MDYN_CORE_API(mdyn_model_add_dh_chain)
+#define mdyn_dh_link_frame MDYN_CORE_API(mdyn_dh_link_frame)
+
 typedef enum mdyn_joint_type {
     MDYN_JOINT_REVOLUTE = 0,
     MDYN_JOINT_PRISMATIC = 1

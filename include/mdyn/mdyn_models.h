@@ -24,6 +24,19 @@
 #include "mdyn_model.h"
 #include "mdyn_dynamics.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_frame_pose MDYN_CORE_API(mdyn_frame_pose)
+#define mdyn_model_from_desc MDYN_CORE_API(mdyn_model_from_desc)
+#define mdyn_model_lecture_point_mass MDYN_CORE_API(mdyn_model_lecture_point_mass)
+#define mdyn_model_lecture_distributed MDYN_CORE_API(mdyn_model_lecture_distributed)
+#define mdyn_model_puma560 MDYN_CORE_API(mdyn_model_puma560)
+#define mdyn_model_ur5e MDYN_CORE_API(mdyn_model_ur5e)
+#define mdyn_model_panda MDYN_CORE_API(mdyn_model_panda)
+#define mdyn_model_mit_arm3 MDYN_CORE_API(mdyn_model_mit_arm3)
+#define mdyn_model_by_name MDYN_CORE_API(mdyn_model_by_name)
+#define mdyn_model_count MDYN_CORE_API(mdyn_model_count)
+#define mdyn_model_name MDYN_CORE_API(mdyn_model_name)
+
 /*
  * One joint and the body it moves, in the mdyn conventions of mdyn_model.h:
  * placement (rot, pos) in the parent's joint frame at q = 0, unit axis in the

@@ -19,6 +19,9 @@
 #include <math.h>
 #include "mdyn_config.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_sincos MDYN_CORE_API(mdyn_sincos)
+
 #if MDYN_SCALAR_IS_DOUBLE
 typedef double mdyn_real;
 /* A literal of type mdyn_real; usable in static initialisers. The cast

@@ -3,7 +3,7 @@
 
 #include <stddef.h>
 
-int mdyn_models_build_dh(mdyn_model *m, mdyn_dh_convention conv, const mdyn_dh_link links[], int count)
+int mdyni_models_build_dh(mdyn_model *m, mdyn_dh_convention conv, const mdyn_dh_link links[], int count)
 {
     mdyn_dh_row rows[MDYN_MAX_DOF];
     int rc = MDYN_OK;

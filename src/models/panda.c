@@ -89,7 +89,7 @@ int mdyn_model_panda(mdyn_model *m)
     if (m == NULL) {
         return MDYN_ERR_NULL;
     }
-    rc = mdyn_models_build_dh(m, MDYN_DH_MODIFIED, links, PANDA_N);
+    rc = mdyni_models_build_dh(m, MDYN_DH_MODIFIED, links, PANDA_N);
     for (i = 0; (i < PANDA_N) && (rc == MDYN_OK); ++i) {
         rc = mdyn_model_set_limits(m, i, limits[i][0], limits[i][1], limits[i][2], limits[i][3]);
     }

@@ -116,7 +116,7 @@ int mdyn_model_puma560(mdyn_model *m)
     if (m == NULL) {
         return MDYN_ERR_NULL;
     }
-    rc = mdyn_models_build_dh(m, MDYN_DH_STANDARD, links, PUMA_N);
+    rc = mdyni_models_build_dh(m, MDYN_DH_STANDARD, links, PUMA_N);
     for (i = 0; (i < PUMA_N) && (rc == MDYN_OK); ++i) {
         const puma_motor *mo = &motors[i];
         const mdyn_real g2 = mo->g * mo->g;

@@ -68,7 +68,7 @@ int mdyn_model_ur5e(mdyn_model *m)
     if (m == NULL) {
         return MDYN_ERR_NULL;
     }
-    rc = mdyn_models_build_dh(m, MDYN_DH_STANDARD, links, UR_N);
+    rc = mdyni_models_build_dh(m, MDYN_DH_STANDARD, links, UR_N);
     for (i = 0; (i < UR_N) && (rc == MDYN_OK); ++i) {
         rc = mdyn_model_set_limits(m, i, -TWO_PI, TWO_PI, PI, tau_max[i]);
     }

@@ -76,8 +76,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                 tau[j] = (mdyn_real)((int)f.data[j] - 128) * (mdyn_real)0.5;
             }
             (void)mdyn_jointbus_send_torques(&bus, tau);
-        } else {
-            /* none */
         }
         (void)mdyn_jointbus_service(&bus, t);
         (void)mdyn_jointbus_stale_mask(&bus, t);

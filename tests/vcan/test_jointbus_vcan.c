@@ -214,8 +214,6 @@ static void sim_step(sim *m, uint32_t timeout_us)
                     sim_odrive_feedback(m, j, 1);
                 } else if (mdyn_odrive_is_encoder_request(&f) == 1) {
                     sim_odrive_feedback(m, j, 0);
-                } else {
-                    /* controller mode etc.: accepted */
                 }
             } else if (c->protocol == MDYN_CAN_PROTO_CIA402) {
                 const mdyn_cia402_mapping *map =
@@ -228,11 +226,7 @@ static void sim_step(sim *m, uint32_t timeout_us)
                     m->last_cw[j] = cmd.controlword;
                     m->torque_in[j] = (double)cmd.target_torque;
                     m->commands++;
-                } else {
-                    /* not this drive's */
                 }
-            } else {
-                /* not this joint */
             }
         }
     }

@@ -11,6 +11,10 @@
 #include <stdint.h>
 
 #include "mdyn/mdyn.h"
+#include "mdyn/mdyn_can_config.h"
+
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_can_strerror MDYN_CAN_API(mdyn_can_strerror)
 
 /* Largest payload: 8 bytes for classic CAN, 64 for CAN FD. */
 #define MDYN_CAN_MAX_DLEN 64u

@@ -40,6 +40,22 @@
 
 #include "mdyn/mdyn_can.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_cia402_default_mapping MDYN_CAN_API(mdyn_cia402_default_mapping)
+#define mdyn_cia402_mapping_check MDYN_CAN_API(mdyn_cia402_mapping_check)
+#define mdyn_canopen_encode_nmt MDYN_CAN_API(mdyn_canopen_encode_nmt)
+#define mdyn_canopen_encode_sync MDYN_CAN_API(mdyn_canopen_encode_sync)
+#define mdyn_canopen_decode_heartbeat MDYN_CAN_API(mdyn_canopen_decode_heartbeat)
+#define mdyn_canopen_encode_heartbeat MDYN_CAN_API(mdyn_canopen_encode_heartbeat)
+#define mdyn_canopen_decode_emcy MDYN_CAN_API(mdyn_canopen_decode_emcy)
+#define mdyn_cia402_state MDYN_CAN_API(mdyn_cia402_state)
+#define mdyn_cia402_next_controlword MDYN_CAN_API(mdyn_cia402_next_controlword)
+#define mdyn_cia402_encode_rpdo MDYN_CAN_API(mdyn_cia402_encode_rpdo)
+#define mdyn_cia402_decode_rpdo MDYN_CAN_API(mdyn_cia402_decode_rpdo)
+#define mdyn_cia402_decode_tpdo MDYN_CAN_API(mdyn_cia402_decode_tpdo)
+#define mdyn_cia402_encode_tpdo MDYN_CAN_API(mdyn_cia402_encode_tpdo)
+#define mdyn_cia402_simulate MDYN_CAN_API(mdyn_cia402_simulate)
+
 #define MDYN_CANOPEN_NODE_MAX 127u
 
 /* COB-ID bases. */

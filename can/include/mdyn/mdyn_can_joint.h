@@ -27,6 +27,18 @@
 #include "mdyn/mdyn_can_cia402.h"
 #include "mdyn/mdyn_can_odrive.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_can_joint_config_default MDYN_CAN_API(mdyn_can_joint_config_default)
+#define mdyn_can_joint_config_check MDYN_CAN_API(mdyn_can_joint_config_check)
+#define mdyn_can_joint_position_to_si MDYN_CAN_API(mdyn_can_joint_position_to_si)
+#define mdyn_can_joint_velocity_to_si MDYN_CAN_API(mdyn_can_joint_velocity_to_si)
+#define mdyn_can_joint_torque_to_si MDYN_CAN_API(mdyn_can_joint_torque_to_si)
+#define mdyn_can_joint_position_from_si MDYN_CAN_API(mdyn_can_joint_position_from_si)
+#define mdyn_can_joint_velocity_from_si MDYN_CAN_API(mdyn_can_joint_velocity_from_si)
+#define mdyn_can_joint_torque_from_si MDYN_CAN_API(mdyn_can_joint_torque_from_si)
+#define mdyn_can_joint_torque_command MDYN_CAN_API(mdyn_can_joint_torque_command)
+#define mdyn_can_round_i16 MDYN_CAN_API(mdyn_can_round_i16)
+
 /* Protocols (mdyn_can_joint_config.protocol). */
 #define MDYN_CAN_PROTO_NONE 0u
 #define MDYN_CAN_PROTO_MIT 1u        /* MIT mode, original reply layout */

@@ -37,6 +37,19 @@
 
 #include "mdyn/mdyn_can.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_mit_builtin_ranges MDYN_CAN_API(mdyn_mit_builtin_ranges)
+#define mdyn_mit_find_range MDYN_CAN_API(mdyn_mit_find_range)
+#define mdyn_mit_range_check MDYN_CAN_API(mdyn_mit_range_check)
+#define mdyn_mit_quantize MDYN_CAN_API(mdyn_mit_quantize)
+#define mdyn_mit_dequantize MDYN_CAN_API(mdyn_mit_dequantize)
+#define mdyn_mit_encode_command MDYN_CAN_API(mdyn_mit_encode_command)
+#define mdyn_mit_decode_command MDYN_CAN_API(mdyn_mit_decode_command)
+#define mdyn_mit_encode_special MDYN_CAN_API(mdyn_mit_encode_special)
+#define mdyn_mit_special_kind MDYN_CAN_API(mdyn_mit_special_kind)
+#define mdyn_mit_decode_reply MDYN_CAN_API(mdyn_mit_decode_reply)
+#define mdyn_mit_encode_reply MDYN_CAN_API(mdyn_mit_encode_reply)
+
 /* Bit widths of the fields. */
 #define MDYN_MIT_P_BITS 16u
 #define MDYN_MIT_V_BITS 12u

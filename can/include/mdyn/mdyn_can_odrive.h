@@ -28,6 +28,24 @@
 
 #include "mdyn/mdyn_can.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_odrive_id MDYN_CAN_API(mdyn_odrive_id)
+#define mdyn_odrive_split_id MDYN_CAN_API(mdyn_odrive_split_id)
+#define mdyn_odrive_encode_set_input_torque MDYN_CAN_API(mdyn_odrive_encode_set_input_torque)
+#define mdyn_odrive_encode_set_axis_state MDYN_CAN_API(mdyn_odrive_encode_set_axis_state)
+#define mdyn_odrive_encode_set_controller_mode MDYN_CAN_API(mdyn_odrive_encode_set_controller_mode)
+#define mdyn_odrive_encode_encoder_request MDYN_CAN_API(mdyn_odrive_encode_encoder_request)
+#define mdyn_odrive_decode_encoder_estimates MDYN_CAN_API(mdyn_odrive_decode_encoder_estimates)
+#define mdyn_odrive_decode_heartbeat MDYN_CAN_API(mdyn_odrive_decode_heartbeat)
+#define mdyn_odrive_is_encoder_request MDYN_CAN_API(mdyn_odrive_is_encoder_request)
+#define mdyn_odrive_decode_set_input_torque MDYN_CAN_API(mdyn_odrive_decode_set_input_torque)
+#define mdyn_odrive_decode_set_axis_state MDYN_CAN_API(mdyn_odrive_decode_set_axis_state)
+#define mdyn_odrive_decode_set_controller_mode MDYN_CAN_API(mdyn_odrive_decode_set_controller_mode)
+#define mdyn_odrive_encode_encoder_estimates MDYN_CAN_API(mdyn_odrive_encode_encoder_estimates)
+#define mdyn_odrive_encode_heartbeat MDYN_CAN_API(mdyn_odrive_encode_heartbeat)
+#define mdyn_can_put_f32le MDYN_CAN_API(mdyn_can_put_f32le)
+#define mdyn_can_get_f32le MDYN_CAN_API(mdyn_can_get_f32le)
+
 #define MDYN_ODRIVE_NODE_MAX 63u
 #define MDYN_ODRIVE_CMD_HEARTBEAT 0x01u
 #define MDYN_ODRIVE_CMD_SET_AXIS_STATE 0x07u

@@ -37,16 +37,33 @@
 #include "mdyn/mdyn.h"
 #include "mdyn/mdyn_jointbus.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_gravcomp_config_default MDYN_CONTROL_API(mdyn_gravcomp_config_default)
+#define mdyn_gravcomp_init MDYN_CONTROL_API(mdyn_gravcomp_init)
+#define mdyn_gravcomp_step MDYN_CONTROL_API(mdyn_gravcomp_step)
+#define mdyn_gravcomp_clear_fault MDYN_CONTROL_API(mdyn_gravcomp_clear_fault)
+#define mdyn_gravcomp_set_payload MDYN_CONTROL_API(mdyn_gravcomp_set_payload)
+#define mdyn_gravcomp_latency_percentile MDYN_CONTROL_API(mdyn_gravcomp_latency_percentile)
+
 /* Fault reasons (bits of mdyn_gravcomp.fault). */
 #define MDYN_GRAVCOMP_FAULT_STALE 0x01u     /* a joint's state is stale */
 #define MDYN_GRAVCOMP_FAULT_NONFINITE 0x02u /* non-finite state or torque */
 #define MDYN_GRAVCOMP_FAULT_BUS_OFF 0x04u   /* the bus reported bus-off */
 #define MDYN_GRAVCOMP_FAULT_DRIVE 0x08u     /* a joint is in drive fault */
 
-/* Latency histogram: bins of MDYN_GRAVCOMP_HIST_BIN_US, the last one open. */
+/* Latency histogram: bins of MDYN_GRAVCOMP_HIST_BIN_US, the last one open.
+ * Its size changes mdyn_gravcomp's, so it is part of the link-time
+ * configuration guard (mdyn_config.h): the controller's symbols carry every
+ * setting the layer depends on. */
 #ifndef MDYN_GRAVCOMP_HIST_BINS
 #define MDYN_GRAVCOMP_HIST_BINS 200
 #endif
+#if (MDYN_GRAVCOMP_HIST_BINS < 2) || (MDYN_GRAVCOMP_HIST_BINS > 100000)
+#error "MDYN_GRAVCOMP_HIST_BINS must be between 2 and 100000"
+#endif
+#define MDYN_CONTROL_API(name) \
+    MDYN_PASTE(MDYN_PASTE(MDYN_PASTE(name, MDYN_CORE_ABI_TAG), MDYN_PASTE(_MAX_JOINTS_, MDYN_JOINTBUS_MAX_JOINTS)), \
+               MDYN_PASTE(_HIST_BINS_, MDYN_GRAVCOMP_HIST_BINS))
 #define MDYN_GRAVCOMP_HIST_BIN_US 100u
 
 typedef struct mdyn_gravcomp_config {

@@ -31,9 +31,16 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "mdyn/mdyn_programs_config.h"
 #include "mdyn/mdyn_can_joint.h"
 #include "mdyn/mdyn_jointbus.h"
 #include "mdyn/mdyn_socketcan.h"
+
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_busconfig_parse MDYN_PROGRAMS_API(mdyn_busconfig_parse)
+#define mdyn_busconfig_load MDYN_PROGRAMS_API(mdyn_busconfig_load)
+#define mdyn_busconfig_socketcan_options MDYN_PROGRAMS_API(mdyn_busconfig_socketcan_options)
+#define mdyn_busconfig_jointbus MDYN_PROGRAMS_API(mdyn_busconfig_jointbus)
 
 #define MDYN_BUSCONFIG_NAME_MAX 32u   /* joint and motor names, with NUL */
 #define MDYN_BUSCONFIG_MAX_MOTORS 8u  /* [motor] sections */

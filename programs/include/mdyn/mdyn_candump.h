@@ -32,8 +32,22 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "mdyn/mdyn_programs_config.h"
 #include "mdyn/mdyn_can.h"
 #include "mdyn/mdyn_socketcan.h"
+
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_candump_parse_line MDYN_PROGRAMS_API(mdyn_candump_parse_line)
+#define mdyn_candump_format_frame MDYN_PROGRAMS_API(mdyn_candump_format_frame)
+#define mdyn_candump_format MDYN_PROGRAMS_API(mdyn_candump_format)
+#define mdyn_candump_write MDYN_PROGRAMS_API(mdyn_candump_write)
+#define mdyn_candump_reader_init MDYN_PROGRAMS_API(mdyn_candump_reader_init)
+#define mdyn_candump_read MDYN_PROGRAMS_API(mdyn_candump_read)
+#define mdyn_candump_error_text MDYN_PROGRAMS_API(mdyn_candump_error_text)
+#define mdyn_candump_parse_buffer MDYN_PROGRAMS_API(mdyn_candump_parse_buffer)
+#define mdyn_candump_replay_init MDYN_PROGRAMS_API(mdyn_candump_replay_init)
+#define mdyn_candump_replay_transport MDYN_PROGRAMS_API(mdyn_candump_replay_transport)
+#define mdyn_candump_play MDYN_PROGRAMS_API(mdyn_candump_play)
 
 /* Longest accepted line in characters, without the newline (an FD frame
  * with 64 bytes and a 15-character interface name needs about 180). */
