@@ -193,8 +193,6 @@ static int mit_motor_matches(const mdyn_can_joint_config *c, const mdyn_can_fram
         }
     } else if ((b0 & 0x0FU) == (node & 0x0FU)) {
         match = 1;
-    } else {
-        /* another motor */
     }
     return match;
 }
@@ -249,8 +247,6 @@ static int owns_id(const mdyn_can_joint_config *c, uint32_t id)
                 owns = 1;
             }
         }
-    } else {
-        /* MIT: find_mit */
     }
     return owns;
 }
@@ -360,8 +356,6 @@ static void mit_transition(mdyn_jointbus *bus, int j, int damiao, uint32_t error
         if ((damiao == 0) || (error == 0U)) {
             s->mode = (uint8_t)MDYN_JOINT_DISABLED;
         }
-    } else {
-        /* no transition */
     }
 }
 
@@ -390,8 +384,6 @@ static int rx_mit(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uint64_t t
             s->have |= (uint8_t)MDYN_JOINT_HAVE_STATUS;
         } else if (r.has_voltage != 0U) {
             s->voltage_raw = r.voltage_raw;
-        } else {
-            /* no status in the original 6-byte reply */
         }
         mit_transition(bus, j, damiao, (uint32_t)r.error, t);
     }
@@ -422,8 +414,6 @@ static void odrive_transition(mdyn_jointbus *bus, int j, const mdyn_odrive_heart
     } else if ((mode == MDYN_JOINT_DISABLING) && (answered(bus, j, t) != 0) &&
                (state == MDYN_ODRIVE_STATE_IDLE)) {
         s->mode = (uint8_t)MDYN_JOINT_DISABLED;
-    } else {
-        /* no transition */
     }
 }
 
@@ -480,8 +470,6 @@ static void cia402_transition(mdyn_jointbus *bus, int j, uint32_t state, uint64_
         if (state != MDYN_CIA402_STATE_OPERATION_ENABLED) {
             set_fault(bus, j);
         }
-    } else {
-        /* disabled or fault: no transition */
     }
 }
 
@@ -898,6 +886,64 @@ int mdyn_jointbus_send_torques(mdyn_jointbus *bus, const mdyn_real *tau)
     return rc;
 }
 
+/* Pure damping on an MIT joint: p = v = kp = t = 0 and kd at the motor side
+ * (tau_joint = g tau_motor and v_motor = g v_joint, so kd_motor = kd / g^2):
+ * the motor's own loop brakes the joint without any fresh state from here. */
+static int send_mit_damping(mdyn_jointbus *bus, int j, mdyn_real kd_joint)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    const mdyn_real g2 = mdyn_mul(c->gear_ratio, c->gear_ratio);
+    mdyn_mit_command cmd;
+    mdyn_can_frame f;
+    uint32_t mask = 0U;
+    int rc;
+    cmd.p = MDYN_REAL_C(0.0);
+    cmd.v = MDYN_REAL_C(0.0);
+    cmd.kp = MDYN_REAL_C(0.0);
+    cmd.kd = mdyn_mul(kd_joint, mdyn_recip(g2));
+    cmd.t = MDYN_REAL_C(0.0);
+    rc = mdyn_mit_encode_command(&c->mit_range, (uint32_t)c->node_id, &cmd, &f, &mask);
+    if (rc == MDYN_OK) {
+        if (mask != 0U) {
+            ++bus->counters.clamped_commands;
+        }
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+int mdyn_jointbus_send_safe(mdyn_jointbus *bus, mdyn_real damping)
+{
+    int j;
+    int rc = MDYN_OK;
+    if ((bus == NULL) || (bus->config == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((mdyn_isfinite(damping) == 0) || (damping < MDYN_REAL_C(0.0))) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        if ((damping > MDYN_REAL_C(0.0)) && (is_mit(&bus->config[j]) != 0)) {
+            rc = first_error(rc, send_mit_damping(bus, j, damping));
+        } else {
+            rc = first_error(rc, send_torque(bus, j, MDYN_REAL_C(0.0)));
+        }
+    }
+    if ((bus->use_sync != 0U) && (any_cia402(bus) != 0)) {
+        rc = first_error(rc, send_sync(bus));
+    }
+    return rc;
+}
+
+uint64_t mdyn_jointbus_now_us(const mdyn_jointbus *bus, uint64_t fallback_us)
+{
+    uint64_t t = fallback_us;
+    if ((bus != NULL) && (bus->transport != NULL) && (bus->transport->now_us != NULL)) {
+        t = bus->transport->now_us(bus->transport->ctx);
+    }
+    return t;
+}
+
 /* ---------------------------------------------------------- sequences -- */
 
 static void start_sequence(mdyn_jointbus *bus, int j, uint32_t target, uint64_t now_us)
@@ -1088,8 +1134,6 @@ static int joint_arg_check(const mdyn_jointbus *bus, int j)
         rc = MDYN_ERR_NULL;
     } else if ((j < 0) || (j >= bus->n)) {
         rc = MDYN_ERR_BAD_INDEX;
-    } else {
-        /* valid */
     }
     return rc;
 }

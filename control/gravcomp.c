@@ -133,64 +133,15 @@ static uint32_t current_faults(mdyn_gravcomp *gc, uint64_t now_us)
     return faults;
 }
 
-/* Pure damping on an MIT joint: p = v = kp = t = 0, kd at the motor side
- * (tau_joint = g tau_motor and v_motor = g v_joint, so kd_motor = kd / g^2). */
-static int send_mit_damping(mdyn_jointbus *bus, int j, mdyn_real kd_joint)
-{
-    const mdyn_can_joint_config *c = &bus->config[j];
-    const mdyn_real g2 = mdyn_mul(c->gear_ratio, c->gear_ratio);
-    mdyn_mit_command cmd;
-    mdyn_can_frame f;
-    int rc;
-    cmd.p = ZERO;
-    cmd.v = ZERO;
-    cmd.kp = ZERO;
-    cmd.kd = mdyn_mul(kd_joint, mdyn_recip(g2));
-    cmd.t = ZERO;
-    rc = mdyn_mit_encode_command(&c->mit_range, c->node_id, &cmd, &f, NULL);
-    if (rc == MDYN_OK) {
-        rc = bus->transport->send(bus->transport->ctx, &f);
-        if (rc == MDYN_OK) {
-            bus->counters.tx_frames++;
-        } else {
-            bus->counters.tx_failures++;
-        }
-    }
-    return rc;
-}
-
+/* The safe command goes out through the bus (mdyn_jointbus_send_safe):
+ * damping on MIT joints when configured, zero torque elsewhere. */
 static int send_safe(mdyn_gravcomp *gc)
 {
-    mdyn_jointbus *bus = gc->bus;
-    mdyn_real zeros[MDYN_MAX_DOF];
-    int rc = MDYN_OK;
-    int use_damping = 0;
     int j;
-    for (j = 0; j < bus->n; ++j) {
-        zeros[j] = ZERO;
+    for (j = 0; j < gc->bus->n; ++j) {
         gc->tau_last[j] = ZERO;
-        if ((gc->config.safe_damping > ZERO) && ((bus->config[j].protocol == MDYN_CAN_PROTO_MIT) ||
-                                                 (bus->config[j].protocol == MDYN_CAN_PROTO_MIT_DAMIAO))) {
-            use_damping = 1;
-        }
     }
-    if ((use_damping == 0) || (bus->transport == NULL)) {
-        rc = mdyn_jointbus_send_torques(bus, zeros);
-    } else {
-        for (j = 0; j < bus->n; ++j) {
-            const uint8_t p = bus->config[j].protocol;
-            int r;
-            if ((p == MDYN_CAN_PROTO_MIT) || (p == MDYN_CAN_PROTO_MIT_DAMIAO)) {
-                r = send_mit_damping(bus, j, gc->config.safe_damping);
-            } else {
-                r = mdyn_jointbus_send_torque(bus, j, ZERO);
-            }
-            if ((r != MDYN_OK) && (rc == MDYN_OK)) {
-                rc = r;
-            }
-        }
-    }
-    return rc;
+    return mdyn_jointbus_send_safe(gc->bus, gc->config.safe_damping);
 }
 
 /* Soft spring pushing back from within limit_margin of a position limit. */
@@ -263,7 +214,7 @@ static int compute_torques(mdyn_gravcomp *gc, mdyn_real dt, mdyn_real tau[MDYN_M
 static void record_timing(mdyn_gravcomp *gc, uint64_t start_us)
 {
     const mdyn_jointbus *bus = gc->bus;
-    const uint64_t end_us = (bus->transport != NULL) ? bus->transport->now_us(bus->transport->ctx) : start_us;
+    const uint64_t end_us = mdyn_jointbus_now_us(bus, start_us);
     uint64_t newest = 0U;
     uint64_t latency;
     uint32_t bin;
@@ -331,7 +282,7 @@ int mdyn_gravcomp_step(mdyn_gravcomp *gc, uint64_t now_us)
         return MDYN_ERR_NULL;
     }
     bus = gc->bus;
-    start_us = (bus->transport != NULL) ? bus->transport->now_us(bus->transport->ctx) : now_us;
+    start_us = mdyn_jointbus_now_us(bus, now_us);
     if ((gc->started != 0U) && ((now_us - gc->last_step_us) > ((uint64_t)gc->config.period_us * 3U / 2U))) {
         gc->stats.missed_deadlines++;
     }
@@ -391,8 +342,6 @@ int mdyn_gravcomp_clear_fault(mdyn_gravcomp *gc, uint64_t now_us)
         gc->fault = 0U;
         gc->fault_joints = 0U;
         gc->stats.resumes++;
-    } else {
-        /* nothing latched */
     }
     return rc;
 }

@@ -1,13 +1,14 @@
 /*
  * gravcomp - gravity compensation of a robot arm over a CAN bus (SocketCAN).
- * Runs the portable controller (drivers/can/mdyn_gravcomp.h) at a fixed
- * rate: drains the bus, computes tau = G(q) with the model, sends one torque
- * command per joint, and goes to the safe state (zero torque, or damping on
- * MIT joints) on a stale joint, a non-finite value or bus-off. Prints a live
- * status line and a summary; SIGINT sends the safe command and disables the
- * drives before closing. See --help and README.md.
+ * Runs the portable controller (control/include/mdyn/mdyn_gravcomp.h) at a
+ * fixed rate: drains the bus, computes tau = G(q) with the model, sends one
+ * torque command per joint, and goes to the safe state (zero torque, or
+ * damping on MIT joints) on a stale joint, a non-finite value or bus-off.
+ * Prints a live status line and a summary; SIGINT sends the safe command and
+ * disables the drives before closing. See --help and README.md.
  */
 #include <errno.h>
+#include <math.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,8 +18,10 @@
 #include "mdyn/mdyn.h"
 #include "mdyn/mdyn_busconfig.h"
 #include "mdyn/mdyn_gravcomp.h"
-#include "mdyn/mdyn_host.h"
+#include "mdyn/mdyn_options.h"
 #include "mdyn/mdyn_socketcan.h"
+
+#define PROG "gravcomp"
 
 static volatile sig_atomic_t stop_requested = 0;
 
@@ -43,8 +46,9 @@ static void usage(FILE *out)
             "  --motor NAME          MIT range of every joint without --config (default ak80-9)\n"
             "  --t-max NM            override the range's torque limit (+-NM)\n"
             "  --first-id ID         motor ID of joint 0 without --config (default 1)\n"
-            "  --rate HZ             control rate (default 1000)\n"
-            "  --stale-ms MS         a joint whose feedback is older is stale (default 20)\n"
+            "  --rate HZ             control rate, 10..20000 (default 1000)\n"
+            "  --stale-ms MS         a joint whose feedback is older is stale (default 20,\n"
+            "                        or the bus file's stale_after_us)\n"
             "  --slew NMS            torque slew limit, N m/s (default 200)\n"
             "  --friction-gain G     add G times the model's friction, 0..1 (default 0)\n"
             "  --safe-damping KD     safe command on MIT joints: damping KD N m s/rad (default 0: zero torque)\n"
@@ -59,11 +63,77 @@ static void usage(FILE *out)
             "  --help\n");
 }
 
-static double now_s(uint64_t t0) { return (double)(mdyn_socketcan_now_us() - t0) * 1e-6; }
+/* What the command line asked for. */
+typedef struct options {
+    const char *iface, *config_path, *motor, *csv_path, *robot, *model_file;
+    double gravity[3];
+    double rate, stale_ms, slew, friction_gain, damping, resume_ms, duration, payload_at, t_max, first_id;
+    mdyn_options_payload payload;
+    int have_gravity, have_stale, have_resume, have_t_max;
+    int no_comp, status, summary_kv, list_robots;
+} options;
+
+/* Everything the run owns: static, as in firmware. */
+typedef struct app {
+    mdyn_model model;
+    mdyn_jointbus bus;
+    mdyn_gravcomp gc;
+    mdyn_busconfig busconfig;
+    char busconfig_text[MDYN_BUSCONFIG_FILE_MAX];
+    mdyn_can_joint_config joints[MDYN_MAX_DOF];
+    mdyn_socketcan can;
+    mdyn_can_transport transport;
+    FILE *csv;
+    uint64_t period_us;
+    uint64_t t0;
+    uint32_t cycles;
+    uint32_t max_fault;
+} app;
+
+static app the_app;
+
+static int parse_options(int argc, char **argv, options *o)
+{
+    const mdyn_option table[] = {
+        {"--iface", MDYN_OPTION_STRING, &o->iface, 0, 0, 0, 0, 0, NULL},
+        {"--config", MDYN_OPTION_STRING, &o->config_path, 0, 0, 0, 0, 0, NULL},
+        {"--robot", MDYN_OPTION_STRING, &o->robot, 0, 0, 0, 0, 0, NULL},
+        {"--model", MDYN_OPTION_STRING, &o->model_file, 0, 0, 0, 0, 0, NULL},
+        {"--list-robots", MDYN_OPTION_FLAG, &o->list_robots, 0, 0, 0, 0, 0, NULL},
+        {"--gravity", MDYN_OPTION_LIST, o->gravity, -1000.0, 1000.0, MDYN_OPTION_EXACT, 3, ',', &o->have_gravity},
+        {"--motor", MDYN_OPTION_STRING, &o->motor, 0, 0, 0, 0, 0, NULL},
+        {"--t-max", MDYN_OPTION_NUMBER, &o->t_max, 0.0, 1000.0, MDYN_OPTION_ABOVE_MIN, 0, 0, &o->have_t_max},
+        {"--first-id", MDYN_OPTION_NUMBER, &o->first_id, 1.0, 1792.0, MDYN_OPTION_INTEGER, 0, 0, NULL},
+        {"--rate", MDYN_OPTION_NUMBER, &o->rate, 10.0, 20000.0, 0, 0, 0, NULL},
+        {"--stale-ms", MDYN_OPTION_NUMBER, &o->stale_ms, 0.0, 10000.0, MDYN_OPTION_ABOVE_MIN, 0, 0, &o->have_stale},
+        {"--slew", MDYN_OPTION_NUMBER, &o->slew, 0.0, 1e6, 0, 0, 0, NULL},
+        {"--friction-gain", MDYN_OPTION_NUMBER, &o->friction_gain, 0.0, 1.0, 0, 0, 0, NULL},
+        {"--safe-damping", MDYN_OPTION_NUMBER, &o->damping, 0.0, 1000.0, 0, 0, 0, NULL},
+        {"--auto-resume", MDYN_OPTION_NUMBER, &o->resume_ms, 0.0, 3.6e6, 0, 0, 0, &o->have_resume},
+        {"--payload", MDYN_OPTION_PAYLOAD, &o->payload, 0, 0, 0, 0, 0, NULL},
+        {"--payload-at", MDYN_OPTION_NUMBER, &o->payload_at, 0.0, 1e6, 0, 0, 0, NULL},
+        {"--no-comp", MDYN_OPTION_FLAG, &o->no_comp, 0, 0, 0, 0, 0, NULL},
+        {"--duration", MDYN_OPTION_NUMBER, &o->duration, 0.0, 1e9, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
+        {"--csv", MDYN_OPTION_STRING, &o->csv_path, 0, 0, 0, 0, 0, NULL},
+        {"--status", MDYN_OPTION_FLAG, &o->status, 0, 0, 0, 0, 0, NULL},
+        {"--summary-kv", MDYN_OPTION_FLAG, &o->summary_kv, 0, 0, 0, 0, 0, NULL},
+    };
+    memset(o, 0, sizeof *o);
+    o->motor = "ak80-9";
+    o->robot = "mit_arm3";
+    o->rate = 1000.0;
+    o->stale_ms = 20.0;
+    o->slew = 200.0;
+    o->first_id = 1.0;
+    o->payload.link = -1;
+    return mdyn_options_parse(PROG, table, (int)(sizeof table / sizeof table[0]), argc, argv);
+}
+
+static uint64_t now_us(void) { return mdyn_socketcan_now_us(); }
 
 static void sleep_until(uint64_t t_us)
 {
-    const uint64_t now = mdyn_socketcan_now_us();
+    const uint64_t now = now_us();
     if (t_us > now) {
         struct timespec ts;
         const uint64_t d = t_us - now;
@@ -73,259 +143,314 @@ static void sleep_until(uint64_t t_us)
     }
 }
 
-int main(int argc, char **argv)
+/* The model, with the command line's gravity and checks against it. */
+static int load_model(app *a, const options *o)
 {
-    static mdyn_model model;
-    static mdyn_jointbus bus;
-    static mdyn_gravcomp gc;
-    static mdyn_busconfig bcfg;
-    static char cfgbuf[MDYN_BUSCONFIG_FILE_MAX];
-    static mdyn_can_joint_config joints[MDYN_MAX_DOF];
-    mdyn_socketcan can;
-    mdyn_socketcan_options opt;
-    mdyn_socketcan_filter filters[MDYN_SOCKETCAN_MAX_FILTERS];
-    mdyn_can_transport tr;
-    mdyn_gravcomp_config gcfg;
-    mdyn_host_model_args margs;
-    double gravity[3];
-    int have_gravity = 0;
-    mdyn_host_payload payload = {-1, 0.0, {0, 0, 0}};
-    const char *iface = NULL, *config_path = NULL, *motor = "ak80-9", *csv_path = NULL;
-    double rate = 1000.0, stale_ms = 20.0, slew = 200.0, fgain = 0.0, damping = 0.0, resume_ms = -1.0;
-    double duration = 0.0, payload_at = 0.0, t_max = 0.0, first_id = 1.0;
-    int no_comp = 0, status = 0, summary_kv = 0, payload_done = 0, j, rc, n;
-    FILE *csv = NULL;
-    uint64_t t0, next_us, period_us, next_status_us, cycles_at_status = 0;
-    uint32_t max_fault = 0;
-
-    mdyn_host_model_args_init(&margs, "mit_arm3");
-    mdyn_gravcomp_config_default(&gcfg);
-    for (j = 1; j < argc; ++j) {
-        const char *a = argv[j];
-        const char *v = (j + 1 < argc) ? argv[j + 1] : NULL;
-        int used = mdyn_host_model_arg(&margs, a, v);
-        if (used < 0) return 2;
-        if (used > 0) { j += used - 1; continue; }
-        if (!strcmp(a, "--help")) { usage(stdout); return 0; }
-        if (!strcmp(a, "--no-comp")) { no_comp = 1; continue; }
-        if (!strcmp(a, "--status")) { status = 1; continue; }
-        if (!strcmp(a, "--summary-kv")) { summary_kv = 1; continue; }
-        if (v == NULL) { fprintf(stderr, "gravcomp: %s needs a value (see --help)\n", a); return 2; }
-        ++j;
-        if (!strcmp(a, "--iface")) iface = v;
-        else if (!strcmp(a, "--gravity")) { if (mdyn_host_parse_list(v, gravity, 3, ',', a) != 3) { fprintf(stderr, "%s: --gravity wants GX,GY,GZ\n", "gravcomp"); return 2; } have_gravity = 1; }
-        else if (!strcmp(a, "--config")) config_path = v;
-        else if (!strcmp(a, "--motor")) motor = v;
-        else if (!strcmp(a, "--t-max")) { if (mdyn_host_parse_double(v, &t_max, a) || t_max <= 0) return 2; }
-        else if (!strcmp(a, "--first-id")) { if (mdyn_host_parse_double(v, &first_id, a) || first_id < 1 || first_id > 0x700) return 2; }
-        else if (!strcmp(a, "--rate")) { if (mdyn_host_parse_double(v, &rate, a) || rate < 10 || rate > 20000) return 2; }
-        else if (!strcmp(a, "--stale-ms")) { if (mdyn_host_parse_double(v, &stale_ms, a) || stale_ms <= 0) return 2; }
-        else if (!strcmp(a, "--slew")) { if (mdyn_host_parse_double(v, &slew, a) || slew < 0) return 2; }
-        else if (!strcmp(a, "--friction-gain")) { if (mdyn_host_parse_double(v, &fgain, a) || fgain < 0 || fgain > 1) return 2; }
-        else if (!strcmp(a, "--safe-damping")) { if (mdyn_host_parse_double(v, &damping, a) || damping < 0) return 2; }
-        else if (!strcmp(a, "--auto-resume")) { if (mdyn_host_parse_double(v, &resume_ms, a) || resume_ms < 0) return 2; }
-        else if (!strcmp(a, "--payload")) { if (mdyn_host_parse_payload(v, &payload, a)) return 2; }
-        else if (!strcmp(a, "--payload-at")) { if (mdyn_host_parse_double(v, &payload_at, a) || payload_at < 0) return 2; }
-        else if (!strcmp(a, "--duration")) { if (mdyn_host_parse_double(v, &duration, a) || duration <= 0) return 2; }
-        else if (!strcmp(a, "--csv")) csv_path = v;
-        else { fprintf(stderr, "gravcomp: unknown option %s (see --help)\n", a); return 2; }
-    }
-    if (margs.list_only) return mdyn_host_list_robots(stdout);
-    if (mdyn_host_load_model(&margs, &model, "gravcomp") != 0) return 2;
-    if (have_gravity) {
-        const mdyn_real g[3] = {(mdyn_real)gravity[0], (mdyn_real)gravity[1], (mdyn_real)gravity[2]};
-        (void)mdyn_model_set_gravity(&model, g);
-    }
-    n = model.n;
-    if (payload.link >= n) { fprintf(stderr, "gravcomp: --payload link %d: the arm has %d joints\n", payload.link, n); return 2; }
-    period_us = (uint64_t)(1e6 / rate + 0.5);
-
-    /* The bus: from the configuration file, or MIT defaults. */
-    if (config_path != NULL) {
-        mdyn_busconfig_error err;
-        rc = mdyn_busconfig_load(config_path, cfgbuf, sizeof cfgbuf, &bcfg, &err);
-        if (rc != MDYN_OK) { fprintf(stderr, "gravcomp: %s\n", err.message); return 2; }
-        if (bcfg.n_joints != n) {
-            fprintf(stderr, "gravcomp: %s has %d joints, the model %d\n", config_path, bcfg.n_joints, n);
-            return 2;
+    if (mdyn_options_load_model(PROG, o->robot, o->model_file, &a->model) != 0) return -1;
+    if (o->have_gravity) {
+        const mdyn_real g[3] = {(mdyn_real)o->gravity[0], (mdyn_real)o->gravity[1], (mdyn_real)o->gravity[2]};
+        const int rc = mdyn_model_set_gravity(&a->model, g);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, PROG ": --gravity: %s\n", mdyn_strerror(rc));
+            return -1;
         }
-        rc = mdyn_busconfig_socketcan_options(&bcfg, &opt, filters, MDYN_SOCKETCAN_MAX_FILTERS);
-        if (rc != MDYN_OK) { fprintf(stderr, "gravcomp: %s: %s\n", config_path, mdyn_can_strerror(rc)); return 2; }
-        if (iface != NULL) opt.ifname = iface;
-    } else {
-        const mdyn_mit_range *range = mdyn_mit_find_range(NULL, 0, motor);
-        if (iface == NULL) { fprintf(stderr, "gravcomp: --iface or --config is required (see --help)\n"); return 2; }
-        if (range == NULL) { fprintf(stderr, "gravcomp: unknown motor '%s'\n", motor); return 2; }
-        for (j = 0; j < n; ++j) {
-            rc = mdyn_can_joint_config_default(&joints[j], MDYN_CAN_PROTO_MIT, (uint32_t)first_id + (uint32_t)j);
-            if (rc != MDYN_OK) { fprintf(stderr, "gravcomp: joint %d: %s\n", j, mdyn_can_strerror(rc)); return 2; }
-            joints[j].mit_range = *range;
-            if (t_max > 0) {
-                joints[j].mit_range.t_min = (mdyn_real)-t_max;
-                joints[j].mit_range.t_max = (mdyn_real)t_max;
-            }
-            joints[j].torque_limit = joints[j].mit_range.t_max;
-            joints[j].stale_after_us = (uint32_t)(stale_ms * 1000.0);
-        }
-        mdyn_socketcan_options_init(&opt, iface);
-        filters[0].id = 0; /* every MIT reply arrives on master ID 0 */
-        filters[0].mask = 0x7FFu;
-        filters[0].flags = 0;
-        opt.filters = filters;
-        opt.n_filters = 1;
     }
-    opt.rcvbuf_bytes = 1 << 20;
-    rc = mdyn_socketcan_open(&can, &opt);
+    if (o->payload.link >= a->model.n) {
+        fprintf(stderr, PROG ": --payload link %d: the arm has %d joints (0..%d)\n", o->payload.link, a->model.n,
+                a->model.n - 1);
+        return -1;
+    }
+    return 0;
+}
+
+/* Joint configurations without a file: MIT motors on consecutive IDs. */
+static int default_joints(app *a, const options *o, mdyn_socketcan_options *so, mdyn_socketcan_filter *filters)
+{
+    const mdyn_mit_range *range = mdyn_mit_find_range(NULL, 0, o->motor);
+    int j;
+    if (o->iface == NULL) {
+        fprintf(stderr, PROG ": --iface or --config is required (see --help)\n");
+        return -1;
+    }
+    if (range == NULL) {
+        fprintf(stderr, PROG ": --motor '%s': no such motor range\n", o->motor);
+        return -1;
+    }
+    for (j = 0; j < a->model.n; ++j) {
+        mdyn_can_joint_config *c = &a->joints[j];
+        const int rc = mdyn_can_joint_config_default(c, MDYN_CAN_PROTO_MIT, (uint32_t)o->first_id + (uint32_t)j);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, PROG ": joint %d (motor ID %u): %s\n", j, (unsigned)o->first_id + (unsigned)j,
+                    mdyn_can_strerror(rc));
+            return -1;
+        }
+        c->mit_range = *range;
+        if (o->have_t_max) {
+            c->mit_range.t_min = (mdyn_real)-o->t_max;
+            c->mit_range.t_max = (mdyn_real)o->t_max;
+        }
+        c->torque_limit = c->mit_range.t_max;
+        c->stale_after_us = (uint32_t)(o->stale_ms * 1000.0);
+    }
+    mdyn_socketcan_options_init(so, o->iface);
+    filters[0].id = 0; /* every MIT reply arrives on master ID 0 */
+    filters[0].mask = 0x7FFu;
+    filters[0].flags = 0;
+    so->filters = filters;
+    so->n_filters = 1;
+    return 0;
+}
+
+/* Opens the interface and binds the joint bus: from the bus configuration
+ * file, or MIT defaults. */
+static int open_bus(app *a, const options *o)
+{
+    mdyn_socketcan_options so;
+    static mdyn_socketcan_filter filters[MDYN_SOCKETCAN_MAX_FILTERS];
+    mdyn_busconfig_error err;
+    int rc;
+    int j;
+    if (o->config_path != NULL) {
+        rc = mdyn_busconfig_load(o->config_path, a->busconfig_text, sizeof a->busconfig_text, &a->busconfig, &err);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, PROG ": %s\n", err.message);
+            return -1;
+        }
+        if (a->busconfig.n_joints != a->model.n) {
+            fprintf(stderr, PROG ": %s has %d joints, the model %d\n", o->config_path, a->busconfig.n_joints,
+                    a->model.n);
+            return -1;
+        }
+        rc = mdyn_busconfig_socketcan_options(&a->busconfig, &so, filters, MDYN_SOCKETCAN_MAX_FILTERS);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, PROG ": %s: %s\n", o->config_path, mdyn_can_strerror(rc));
+            return -1;
+        }
+        if (o->iface != NULL) so.ifname = o->iface;
+        /* The file's stale_after_us stands unless --stale-ms overrides it. */
+        for (j = 0; o->have_stale && (j < a->model.n); ++j) {
+            a->busconfig.joint[j].stale_after_us = (uint32_t)(o->stale_ms * 1000.0);
+        }
+    } else if (default_joints(a, o, &so, filters) != 0) {
+        return -1;
+    }
+    so.rcvbuf_bytes = 1 << 20;
+    rc = mdyn_socketcan_open(&a->can, &so);
     if (rc != MDYN_OK) {
-        fprintf(stderr, "gravcomp: cannot open %s: %s (%s)\n", opt.ifname, mdyn_can_strerror(rc),
-                strerror(mdyn_socketcan_errno(&can)));
-        return 1;
+        fprintf(stderr, PROG ": cannot open %s: %s (%s)\n", so.ifname, mdyn_can_strerror(rc),
+                strerror(mdyn_socketcan_errno(&a->can)));
+        return -1;
     }
-    (void)mdyn_socketcan_transport(&can, &tr);
-    if (config_path != NULL) {
-        mdyn_busconfig_error err;
-        for (j = 0; j < n; ++j) bcfg.joint[j].stale_after_us = (uint32_t)(stale_ms * 1000.0);
-        rc = mdyn_busconfig_jointbus(&bcfg, &bus, &tr, &err);
-        if (rc != MDYN_OK) fprintf(stderr, "gravcomp: %s\n", err.message);
+    (void)mdyn_socketcan_transport(&a->can, &a->transport);
+    if (o->config_path != NULL) {
+        rc = mdyn_busconfig_jointbus(&a->busconfig, &a->bus, &a->transport, &err);
+        if (rc != MDYN_OK) fprintf(stderr, PROG ": %s\n", err.message);
     } else {
-        rc = mdyn_jointbus_init(&bus, joints, n, &tr);
-        if (rc != MDYN_OK) fprintf(stderr, "gravcomp: joint bus: %s\n", mdyn_can_strerror(rc));
+        rc = mdyn_jointbus_init(&a->bus, a->joints, a->model.n, &a->transport);
+        if (rc != MDYN_OK) fprintf(stderr, PROG ": joint bus: %s\n", mdyn_can_strerror(rc));
     }
-    if (rc != MDYN_OK) { mdyn_socketcan_close(&can); return 2; }
-    gcfg.period_us = (uint32_t)period_us;
-    gcfg.torque_slew = (mdyn_real)slew;
-    gcfg.friction_gain = (mdyn_real)fgain;
-    gcfg.safe_damping = (mdyn_real)damping;
-    if (resume_ms >= 0) {
-        gcfg.auto_resume = 1;
-        gcfg.resume_after_us = (uint32_t)(resume_ms * 1000.0);
+    if (rc != MDYN_OK) {
+        mdyn_socketcan_close(&a->can);
+        return -1;
     }
-    rc = mdyn_gravcomp_init(&gc, &model, &bus, &gcfg);
-    if (rc != MDYN_OK) { fprintf(stderr, "gravcomp: controller: %s\n", mdyn_can_strerror(rc)); mdyn_socketcan_close(&can); return 2; }
-    if (csv_path != NULL) {
-        csv = fopen(csv_path, "w");
-        if (csv == NULL) { fprintf(stderr, "gravcomp: %s: %s\n", csv_path, strerror(errno)); mdyn_socketcan_close(&can); return 1; }
-        fprintf(csv, "t");
-        for (j = 0; j < n; ++j) fprintf(csv, ",q%d", j);
-        for (j = 0; j < n; ++j) fprintf(csv, ",tau%d", j);
-        fprintf(csv, ",fault,age_max_us\n");
+    return 0;
+}
+
+static int start_controller(app *a, const options *o)
+{
+    mdyn_gravcomp_config cfg;
+    int rc;
+    int j;
+    mdyn_gravcomp_config_default(&cfg);
+    a->period_us = (uint64_t)(1e6 / o->rate + 0.5);
+    cfg.period_us = (uint32_t)a->period_us;
+    cfg.torque_slew = (mdyn_real)o->slew;
+    cfg.friction_gain = (mdyn_real)o->friction_gain;
+    cfg.safe_damping = (mdyn_real)o->damping;
+    if (o->have_resume) {
+        cfg.auto_resume = 1;
+        cfg.resume_after_us = (uint32_t)(o->resume_ms * 1000.0);
     }
-    signal(SIGINT, on_signal);
-    signal(SIGTERM, on_signal);
-    /* Warm-up of the compute path (see virtual_arm.c: emulated machines
-     * translate code on first use). */
+    rc = mdyn_gravcomp_init(&a->gc, &a->model, &a->bus, &cfg);
+    if (rc != MDYN_OK) {
+        fprintf(stderr, PROG ": controller: %s\n", mdyn_can_strerror(rc));
+        return -1;
+    }
+    if (o->csv_path != NULL) {
+        a->csv = fopen(o->csv_path, "w");
+        if (a->csv == NULL) {
+            fprintf(stderr, PROG ": --csv %s: %s\n", o->csv_path, strerror(errno));
+            return -1;
+        }
+        fprintf(a->csv, "t");
+        for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",q%d", j);
+        for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",tau%d", j);
+        fprintf(a->csv, ",fault,age_max_us\n");
+    }
+    /* Warm-up of the compute path: emulated machines translate code on
+     * first use, which would otherwise stall the first cycles. */
     {
         static mdyn_data scratch;
-        mdyn_real q[MDYN_MAX_DOF] = {0}, g[MDYN_MAX_DOF];
+        mdyn_real q[MDYN_MAX_DOF] = {0};
+        mdyn_real g[MDYN_MAX_DOF];
         int k;
         for (k = 0; k < 2000; ++k) {
-            q[k % n] = (mdyn_real)(0.001 * k);
-            (void)mdyn_gravity(&model, &scratch, q, g);
+            q[k % a->model.n] = (mdyn_real)(0.001 * k);
+            (void)mdyn_gravity(&a->model, &scratch, q, g);
         }
     }
+    return 0;
+}
 
-    /* Switch on: enable the drives and wait for every joint's state before
-     * the first torque command, so that compensation starts with G(q). */
-    t0 = mdyn_socketcan_now_us();
-    (void)mdyn_jointbus_enable(&bus, -1, t0);
-    while (!stop_requested && mdyn_gravcomp_clear_fault(&gc, mdyn_socketcan_now_us()) != MDYN_OK) {
-        (void)mdyn_jointbus_service(&bus, mdyn_socketcan_now_us());
-        (void)mdyn_jointbus_poll(&bus, 2000, 256);
-        if (mdyn_socketcan_now_us() - t0 > 5000000u) {
-            fprintf(stderr, "gravcomp: the drives did not all answer within 5 s (stale joints 0x%x); "
-                            "running in the safe state\n", (unsigned)mdyn_jointbus_stale_mask(&bus, mdyn_socketcan_now_us()));
+/* Enables the drives and waits for every joint's state before the first
+ * torque command, so that compensation starts with G(q). */
+static void switch_on(app *a)
+{
+    const uint64_t t0 = now_us();
+    (void)mdyn_jointbus_enable(&a->bus, -1, t0);
+    while (!stop_requested && (mdyn_gravcomp_clear_fault(&a->gc, now_us()) != MDYN_OK)) {
+        (void)mdyn_jointbus_service(&a->bus, now_us());
+        (void)mdyn_jointbus_poll(&a->bus, 2000, 256);
+        if (now_us() - t0 > 5000000u) {
+            fprintf(stderr, PROG ": the drives did not all answer within 5 s (stale joints 0x%x); "
+                            "running in the safe state\n", (unsigned)mdyn_jointbus_stale_mask(&a->bus, now_us()));
             break;
         }
     }
-    t0 = mdyn_socketcan_now_us();
-    next_us = t0;
-    next_status_us = t0 + 500000u;
-    while (!stop_requested && (duration <= 0 || now_s(t0) < duration)) {
+}
+
+static void log_cycle(app *a, const options *o, uint64_t now)
+{
+    mdyn_real q[MDYN_MAX_DOF];
+    uint64_t age = 0;
+    int j;
+    if ((a->csv == NULL) || ((a->cycles % (o->rate > 999 ? 5u : 1u)) != 0u)) return;
+    (void)mdyn_jointbus_read(&a->bus, q, NULL, NULL);
+    fprintf(a->csv, "%.6f", (double)(now - a->t0) * 1e-6);
+    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.6f", (double)q[j]);
+    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.4f", (double)a->gc.tau_last[j]);
+    for (j = 0; j < a->model.n; ++j) {
+        const uint64_t last = a->bus.joint[j].last_feedback_us;
+        const uint64_t joint_age = ((last > 0) && (now > last)) ? now - last : 0;
+        if (joint_age > age) age = joint_age;
+    }
+    fprintf(a->csv, ",%u,%llu\n", a->gc.fault, (unsigned long long)age);
+}
+
+static void print_status(const app *a, uint64_t now, uint32_t cycles_since)
+{
+    const mdyn_jointbus_counters *c = &a->bus.counters;
+    printf("\rt %6.2f s  rate %6.0f Hz  latency %5u us  fault %-5s tau0 %7.3f  rx %u unknown %u bad %u",
+           (double)(now - a->t0) * 1e-6, (double)cycles_since * 2.0, a->gc.stats.latency_us,
+           a->gc.fault ? "SAFE" : "ok", (double)a->gc.tau_last[0], c->rx_decoded, c->unknown_id,
+           c->bad_length + c->bad_value + c->bad_flags);
+    fflush(stdout);
+}
+
+/* The control loop at the fixed rate, until SIGINT or --duration. */
+static void run(app *a, const options *o)
+{
+    uint64_t next_us;
+    uint64_t next_status_us;
+    uint32_t cycles_at_status = 0;
+    int payload_done = 0;
+    a->t0 = now_us();
+    next_us = a->t0;
+    next_status_us = a->t0 + 500000u;
+    while (!stop_requested && ((o->duration <= 0) || ((double)(now_us() - a->t0) * 1e-6 < o->duration))) {
         uint64_t now;
         sleep_until(next_us);
-        (void)mdyn_jointbus_poll(&bus, 0, 256);
-        now = mdyn_socketcan_now_us();
-        (void)mdyn_jointbus_service(&bus, now); /* resends and timeouts of the drives' sequences */
-        if (payload.link >= 0 && !payload_done && now_s(t0) >= payload_at) {
-            const mdyn_real com[3] = {(mdyn_real)payload.com[0], (mdyn_real)payload.com[1], (mdyn_real)payload.com[2]};
-            const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
-            rc = mdyn_gravcomp_set_payload(&gc, payload.link, (mdyn_real)payload.mass, com, I0);
-            if (rc != MDYN_OK) fprintf(stderr, "gravcomp: payload: %s\n", mdyn_strerror(rc));
+        (void)mdyn_jointbus_poll(&a->bus, 0, 256);
+        now = now_us();
+        (void)mdyn_jointbus_service(&a->bus, now); /* resends and timeouts of the drives' sequences */
+        if ((o->payload.link >= 0) && !payload_done && ((double)(now - a->t0) * 1e-6 >= o->payload_at)) {
+            const mdyn_real com[3] = {(mdyn_real)o->payload.com[0], (mdyn_real)o->payload.com[1],
+                                      (mdyn_real)o->payload.com[2]};
+            const mdyn_real no_inertia[6] = {0, 0, 0, 0, 0, 0};
+            const int rc = mdyn_gravcomp_set_payload(&a->gc, o->payload.link, (mdyn_real)o->payload.mass, com,
+                                                     no_inertia);
+            if (rc != MDYN_OK) fprintf(stderr, PROG ": --payload: %s\n", mdyn_strerror(rc));
             payload_done = 1;
         }
-        if (no_comp) {
-            mdyn_real zeros[MDYN_MAX_DOF] = {0};
-            (void)mdyn_jointbus_send_torques(&bus, zeros);
-            gc.stats.cycles++;
+        if (o->no_comp) {
+            const mdyn_real zeros[MDYN_MAX_DOF] = {0};
+            (void)mdyn_jointbus_send_torques(&a->bus, zeros);
         } else {
-            rc = mdyn_gravcomp_step(&gc, now);
-            if (rc > 0 && (uint32_t)rc > max_fault) max_fault = (uint32_t)rc;
+            const int rc = mdyn_gravcomp_step(&a->gc, now);
+            if ((rc > 0) && ((uint32_t)rc > a->max_fault)) a->max_fault = (uint32_t)rc;
         }
-        if (csv != NULL && (gc.stats.cycles % (rate > 999 ? 5u : 1u)) == 0u) {
-            mdyn_real q[MDYN_MAX_DOF];
-            (void)mdyn_jointbus_read(&bus, q, NULL, NULL);
-            fprintf(csv, "%.6f", (double)(now - t0) * 1e-6);
-            for (j = 0; j < n; ++j) fprintf(csv, ",%.6f", (double)q[j]);
-            for (j = 0; j < n; ++j) fprintf(csv, ",%.4f", (double)gc.tau_last[j]);
-            {
-                uint64_t age = 0;
-                for (j = 0; j < n; ++j) {
-                    const uint64_t a = (bus.joint[j].last_feedback_us > 0 && now > bus.joint[j].last_feedback_us)
-                                           ? now - bus.joint[j].last_feedback_us : 0;
-                    if (a > age) age = a;
-                }
-                fprintf(csv, ",%u,%llu\n", gc.fault, (unsigned long long)age);
-            }
-        }
-        if (status && now >= next_status_us) {
-            printf("\rt %6.2f s  rate %6.0f Hz  latency %5u us  fault %-5s tau0 %7.3f  rx %u unknown %u bad %u",
-                   (double)(now - t0) * 1e-6, (double)(gc.stats.cycles - cycles_at_status) * 2.0, gc.stats.latency_us,
-                   gc.fault ? "SAFE" : "ok", (double)gc.tau_last[0], bus.counters.rx_decoded, bus.counters.unknown_id,
-                   bus.counters.bad_length + bus.counters.bad_value + bus.counters.bad_flags);
-            fflush(stdout);
-            cycles_at_status = gc.stats.cycles;
+        a->cycles++;
+        log_cycle(a, o, now);
+        if (o->status && (now >= next_status_us)) {
+            print_status(a, now, a->cycles - cycles_at_status);
+            cycles_at_status = a->cycles;
             next_status_us += 500000u;
         }
-        next_us += period_us;
-        if (next_us + 10u * period_us < mdyn_socketcan_now_us()) next_us = mdyn_socketcan_now_us(); /* far behind: resync */
+        next_us += a->period_us;
+        if (next_us + 10u * a->period_us < now_us()) next_us = now_us(); /* far behind: resync */
     }
-    /* Safe command, then disable the drives (a few service rounds). */
-    {
-        mdyn_real zeros[MDYN_MAX_DOF] = {0};
-        uint64_t t_end;
-        (void)mdyn_jointbus_send_torques(&bus, zeros);
-        (void)mdyn_jointbus_disable(&bus, -1, mdyn_socketcan_now_us());
-        t_end = mdyn_socketcan_now_us() + 100000u;
-        while (mdyn_socketcan_now_us() < t_end && mdyn_jointbus_service(&bus, mdyn_socketcan_now_us()) > 0)
-            (void)mdyn_jointbus_poll(&bus, 2000, 64);
+}
+
+/* The safe command, then the drives' disable sequences (a few rounds). */
+static void shut_down(app *a, const options *o)
+{
+    const uint64_t t_end = now_us() + 100000u;
+    (void)mdyn_jointbus_send_safe(&a->bus, (mdyn_real)o->damping);
+    (void)mdyn_jointbus_disable(&a->bus, -1, now_us());
+    while ((now_us() < t_end) && (mdyn_jointbus_service(&a->bus, now_us()) > 0)) {
+        (void)mdyn_jointbus_poll(&a->bus, 2000, 64);
     }
-    if (status) printf("\n");
-    if (csv != NULL) fclose(csv);
-    {
-        const double elapsed = now_s(t0);
-        const mdyn_jointbus_counters *c = &bus.counters;
-        const unsigned anomalies = c->bad_length + c->bad_flags + c->bad_value + c->unknown_id + c->error_frames +
-                                   c->rx_overruns + c->tx_failures;
-        if (summary_kv) {
-            printf("cycles=%u rate_hz=%.1f compute_max_us=%u latency_p50_us=%u latency_p99_us=%u latency_max_us=%u "
-                   "safe_cycles=%u faults=%u resumes=%u missed_deadlines=%u rx=%u unknown_id=%u bad=%u "
-                   "error_frames=%u tx_failures=%u anomalies=%u\n",
-                   gc.stats.cycles, (double)gc.stats.cycles / elapsed, gc.stats.compute_max_us,
-                   mdyn_gravcomp_latency_percentile(&gc.stats, 500), mdyn_gravcomp_latency_percentile(&gc.stats, 990),
-                   gc.stats.latency_max_us, gc.stats.safe_cycles, gc.stats.faults, gc.stats.resumes,
-                   gc.stats.missed_deadlines, c->rx_decoded, c->unknown_id, c->bad_length + c->bad_flags + c->bad_value,
-                   c->error_frames, c->tx_failures, anomalies);
-        } else {
-            printf("gravcomp: %u cycles in %.2f s (%.0f Hz), compute max %u us, latency p50 %u us p99 %u us max %u us\n"
-                   "          safe cycles %u, faults %u, resumes %u, missed deadlines %u; frames decoded %u,\n"
-                   "          unknown ID %u, malformed %u, error frames %u, tx failures %u\n",
-                   gc.stats.cycles, elapsed, (double)gc.stats.cycles / elapsed, gc.stats.compute_max_us,
-                   mdyn_gravcomp_latency_percentile(&gc.stats, 500), mdyn_gravcomp_latency_percentile(&gc.stats, 990),
-                   gc.stats.latency_max_us, gc.stats.safe_cycles, gc.stats.faults, gc.stats.resumes,
-                   gc.stats.missed_deadlines, c->rx_decoded, c->unknown_id, c->bad_length + c->bad_flags + c->bad_value,
-                   c->error_frames, c->tx_failures);
-        }
+    if (o->status) printf("\n");
+    if (a->csv != NULL) fclose(a->csv);
+}
+
+static void print_summary(const app *a, const options *o)
+{
+    const double elapsed = (double)(now_us() - a->t0) * 1e-6;
+    const mdyn_gravcomp_stats *s = &a->gc.stats;
+    const mdyn_jointbus_counters *c = &a->bus.counters;
+    const unsigned malformed = c->bad_length + c->bad_flags + c->bad_value;
+    const unsigned anomalies = malformed + c->unknown_id + c->error_frames + c->rx_overruns + c->tx_failures;
+    const uint32_t p50 = mdyn_gravcomp_latency_percentile(s, 500);
+    const uint32_t p99 = mdyn_gravcomp_latency_percentile(s, 990);
+    if (o->summary_kv) {
+        printf("cycles=%u rate_hz=%.1f compute_max_us=%u latency_p50_us=%u latency_p99_us=%u latency_max_us=%u "
+               "safe_cycles=%u faults=%u resumes=%u missed_deadlines=%u rx=%u unknown_id=%u bad=%u "
+               "error_frames=%u tx_failures=%u anomalies=%u\n",
+               a->cycles, (double)a->cycles / elapsed, s->compute_max_us, p50, p99, s->latency_max_us,
+               s->safe_cycles, s->faults, s->resumes, s->missed_deadlines, c->rx_decoded, c->unknown_id, malformed,
+               c->error_frames, c->tx_failures, anomalies);
+    } else {
+        printf("gravcomp: %u cycles in %.2f s (%.0f Hz), compute max %u us, latency p50 %u us p99 %u us max %u us\n"
+               "          safe cycles %u, faults %u, resumes %u, missed deadlines %u; frames decoded %u,\n"
+               "          unknown ID %u, malformed %u, error frames %u, tx failures %u\n",
+               a->cycles, elapsed, (double)a->cycles / elapsed, s->compute_max_us, p50, p99, s->latency_max_us,
+               s->safe_cycles, s->faults, s->resumes, s->missed_deadlines, c->rx_decoded, c->unknown_id, malformed,
+               c->error_frames, c->tx_failures);
     }
-    mdyn_socketcan_close(&can);
+}
+
+int main(int argc, char **argv)
+{
+    options o;
+    app *a = &the_app;
+    const int parsed = parse_options(argc, argv, &o);
+    if (parsed != 0) {
+        if (parsed > 0) usage(stdout);
+        return (parsed > 0) ? 0 : 2;
+    }
+    if (o.list_robots) return mdyn_options_list_robots(stdout);
+    if ((load_model(a, &o) != 0) || (open_bus(a, &o) != 0)) return 2;
+    if (start_controller(a, &o) != 0) {
+        mdyn_socketcan_close(&a->can);
+        return 2;
+    }
+    signal(SIGINT, on_signal);
+    signal(SIGTERM, on_signal);
+    switch_on(a);
+    run(a, &o);
+    shut_down(a, &o);
+    print_summary(a, &o);
+    mdyn_socketcan_close(&a->can);
     return 0;
 }

@@ -1,5 +1,6 @@
 /*
- * host.c - model text loader and option parsing of the host programs.
+ * model_text.c - the loader of the mdyn model text format (docs/models.md),
+ * as tools/urdf2mdyn --format text writes it.
  */
 #include <errno.h>
 #include <math.h>
@@ -7,8 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "mdyn/mdyn_models.h"
-#include "mdyn/mdyn_host.h"
+#include "mdyn/mdyn_model_text.h"
 
 #define LINE_MAX_LEN 1024
 #define MAX_TOKENS 16
@@ -137,7 +137,7 @@ static int read_joint(reader *r, mdyn_model *m, int index)
     return MDYN_OK;
 }
 
-int mdyn_host_read_model_text(FILE *in, const char *name, mdyn_model *m, char *err, size_t errlen)
+int mdyn_model_text_read(FILE *in, const char *name, mdyn_model *m, char *err, size_t errlen)
 {
     reader r;
     mdyn_real g[3];
@@ -196,7 +196,7 @@ int mdyn_host_read_model_text(FILE *in, const char *name, mdyn_model *m, char *e
     return MDYN_OK;
 }
 
-int mdyn_host_load_model_text(const char *path, mdyn_model *m, char *err, size_t errlen)
+int mdyn_model_text_load(const char *path, mdyn_model *m, char *err, size_t errlen)
 {
     FILE *in;
     int rc;
@@ -206,123 +206,7 @@ int mdyn_host_load_model_text(const char *path, mdyn_model *m, char *err, size_t
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
         return MDYN_ERR_BAD_ARG;
     }
-    rc = mdyn_host_read_model_text(in, path, m, err, errlen);
+    rc = mdyn_model_text_read(in, path, m, err, errlen);
     fclose(in);
     return rc;
-}
-
-void mdyn_host_model_args_init(mdyn_host_model_args *a, const char *default_robot)
-{
-    a->robot = default_robot;
-    a->model_file = NULL;
-    a->list_only = 0;
-}
-
-int mdyn_host_model_arg(mdyn_host_model_args *a, const char *opt, const char *value)
-{
-    if (!strcmp(opt, "--list-robots")) {
-        a->list_only = 1;
-        return 1;
-    }
-    if (strcmp(opt, "--robot") != 0 && strcmp(opt, "--model") != 0) return 0;
-    if (value == NULL) {
-        fprintf(stderr, "%s needs a value\n", opt);
-        return -1;
-    }
-    if (!strcmp(opt, "--robot")) a->robot = value;
-    else a->model_file = value;
-    return 2;
-}
-
-int mdyn_host_list_robots(FILE *out)
-{
-    int i;
-    for (i = 0; i < mdyn_model_count(); ++i) fprintf(out, "%s\n", mdyn_model_name(i));
-    return 0;
-}
-
-int mdyn_host_load_model(const mdyn_host_model_args *a, mdyn_model *m, const char *prog)
-{
-    char err[512];
-    int rc;
-    if (a->model_file != NULL) {
-        rc = mdyn_host_load_model_text(a->model_file, m, err, sizeof err);
-        if (rc != MDYN_OK) {
-            fprintf(stderr, "%s: %s\n", prog, err);
-            return -1;
-        }
-        return 0;
-    }
-    rc = mdyn_model_by_name(a->robot, m);
-    if (rc != MDYN_OK) {
-        fprintf(stderr, "%s: no bundled robot '%s' (%s); --list-robots lists them\n", prog, a->robot, mdyn_strerror(rc));
-        return -1;
-    }
-    return 0;
-}
-
-int mdyn_host_parse_double(const char *s, double *out, const char *opt)
-{
-    char *end;
-    double v;
-    errno = 0;
-    v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) {
-        fprintf(stderr, "%s: '%s' is not a number\n", opt, s);
-        return -1;
-    }
-    *out = v;
-    return 0;
-}
-
-int mdyn_host_parse_list(const char *s, double *out, int max, char sep, const char *opt)
-{
-    int n = 0;
-    const char *p = s;
-    while (*p != '\0') {
-        char *end;
-        double v;
-        if (n == max) {
-            fprintf(stderr, "%s: more than %d values in '%s'\n", opt, max, s);
-            return -1;
-        }
-        errno = 0;
-        v = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(v) || (*end != '\0' && *end != sep)) {
-            fprintf(stderr, "%s: '%s' is not a list of numbers separated by '%c'\n", opt, s, sep);
-            return -1;
-        }
-        out[n++] = v;
-        p = (*end == sep) ? end + 1 : end;
-    }
-    return n;
-}
-
-int mdyn_host_parse_payload(const char *s, mdyn_host_payload *pl, const char *opt)
-{
-    double head[2];
-    const char *colon2;
-    const char *colon1 = strchr(s, ':');
-    char buf[128];
-    int n;
-    if (colon1 == NULL || strlen(s) >= sizeof buf) {
-        fprintf(stderr, "%s: expected LINK:MASS or LINK:MASS:X,Y,Z, got '%s'\n", opt, s);
-        return -1;
-    }
-    snprintf(buf, sizeof buf, "%s", s);
-    colon2 = strchr(colon1 + 1, ':');
-    if (colon2 != NULL) buf[colon2 - s] = '\0';
-    n = mdyn_host_parse_list(buf, head, 2, ':', opt);
-    if (n != 2 || head[0] < 0 || head[0] != floor(head[0]) || head[1] < 0) {
-        fprintf(stderr, "%s: expected LINK:MASS with LINK >= 0 and MASS >= 0, got '%s'\n", opt, s);
-        return -1;
-    }
-    pl->link = (int)head[0];
-    pl->mass = head[1];
-    pl->com[0] = pl->com[1] = pl->com[2] = 0.0;
-    if (colon2 != NULL && mdyn_host_parse_list(colon2 + 1, pl->com, 3, ',', opt) != 3) {
-        fprintf(stderr, "%s: the centre of mass needs three numbers X,Y,Z\n", opt);
-        return -1;
-    }
-    return 0;
 }

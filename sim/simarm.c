@@ -40,9 +40,11 @@ int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simar
         !(cfg->viscous >= ZERO)) {
         return MDYN_ERR_BAD_ARG;
     }
-    for (j = 0; (q0 != NULL) && (j < model->n); ++j) {
-        if (!mdyn_isfinite(q0[j])) {
-            return MDYN_ERR_NONFINITE_Q;
+    if (q0 != NULL) {
+        for (j = 0; j < model->n; ++j) {
+            if (!mdyn_isfinite(q0[j])) {
+                return MDYN_ERR_NONFINITE_Q;
+            }
         }
     }
     sim->model = model;
@@ -70,6 +72,8 @@ int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simar
     sim->stats.replies = 0U;
     sim->stats.watchdog_trips = 0U;
     sim->stats.steps = 0U;
+    sim->stats.stalls = 0U;
+    sim->stats.stall_max_us = 0U;
     return MDYN_OK;
 }
 
@@ -94,8 +98,6 @@ int mdyn_simarm_handle_frame(mdyn_simarm *sim, const mdyn_can_frame *f, uint64_t
             sim->motor_mode[j] = 1U;
         } else if (kind == (int)MDYN_MIT_SPECIAL_EXIT) {
             sim->motor_mode[j] = 0U;
-        } else {
-            /* set zero: the simulated encoder is absolute; acknowledged only */
         }
         answer = 1;
     } else if (mdyn_mit_decode_command(&sim->cfg.range, f, &sim->cmd[j]) == MDYN_OK) {
@@ -145,10 +147,11 @@ static void actuator_torques(mdyn_simarm *sim)
         const mdyn_mit_command *c = &sim->cmd[j];
         mdyn_real t = ZERO;
         /* a command stamped after the physics time is fresh (no unsigned wrap) */
-        const int alive = ((sim->cmd_us[j] >= sim->t_us) ||
-                           ((sim->t_us - sim->cmd_us[j]) <= (uint64_t)sim->cfg.watchdog_us))
-                              ? 1
-                              : 0;
+        const uint64_t watchdog_us = (uint64_t)sim->cfg.watchdog_us;
+        int alive = 0;
+        if ((sim->cmd_us[j] >= sim->t_us) || ((sim->t_us - sim->cmd_us[j]) <= watchdog_us)) {
+            alive = 1;
+        }
         if ((alive == 0) && (sim->timed_out[j] == 0U) && (sim->cmd_us[j] != 0U)) {
             sim->timed_out[j] = 1U;
             sim->stats.watchdog_trips++;
@@ -192,8 +195,6 @@ static int physics_step(mdyn_simarm *sim, mdyn_real dt)
             vn = mdyn_sub(v, dv);
         } else if (v < -dv) {
             vn = mdyn_add(v, dv);
-        } else {
-            /* sticks: the Coulomb impulse can stop the joint within the step */
         }
         sim->qd[j] = vn;
         sim->q[j] = mdyn_madd(sim->q[j], dt, vn);
@@ -226,4 +227,36 @@ int mdyn_simarm_advance(mdyn_simarm *sim, uint64_t now_us)
         sim->stats.steps++;
     }
     return rc;
+}
+
+int mdyn_simarm_pause(mdyn_simarm *sim, uint64_t gap_us)
+{
+    int j;
+    if (sim == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    sim->t_us += gap_us;
+    sim->start_us += gap_us;
+    for (j = 0; j < sim->model->n; ++j) {
+        if (sim->cmd_us[j] != 0U) {
+            sim->cmd_us[j] += gap_us;
+        }
+    }
+    sim->stats.stalls++;
+    if (gap_us > sim->stats.stall_max_us) {
+        sim->stats.stall_max_us = gap_us;
+    }
+    return MDYN_OK;
+}
+
+int mdyn_simarm_set_silent(mdyn_simarm *sim, int j, int silent)
+{
+    if (sim == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if ((j < 0) || (j >= sim->model->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    sim->silent[j] = (silent != 0) ? 1U : 0U;
+    return MDYN_OK;
 }

@@ -32,7 +32,9 @@
  *   Frames are re-sent every retry_us; a sequence not finished within
  *   sequence_timeout_us puts the joint in MDYN_JOINT_FAULT (counted).
  *   A drive that reports a fault (CiA 402 fault state, ODrive axis error,
- *   Damiao error code >= 8) or leaves its enabled state while enabled puts
+ *   a Damiao state code other than 0 = disabled and 1 = enabled: the
+ *   documented errors are 8..14, and the undefined codes 2..7 count as
+ *   faults too) or leaves its enabled state while enabled puts
  *   the joint in MDYN_JOINT_FAULT (counted); enable again to recover.
  *
  * Storage: the bus object is the caller's (static or on a stack), sized at
@@ -49,12 +51,24 @@
 #include "mdyn/mdyn_can.h"
 #include "mdyn/mdyn_can_joint.h"
 
-#ifndef MDYN_JOINTBUS_MAX_JOINTS
-#define MDYN_JOINTBUS_MAX_JOINTS 16
-#endif
-#if (MDYN_JOINTBUS_MAX_JOINTS < 1) || (MDYN_JOINTBUS_MAX_JOINTS > 32)
-#error "MDYN_JOINTBUS_MAX_JOINTS must be between 1 and 32"
-#endif
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_jointbus_init MDYN_CAN_API(mdyn_jointbus_init)
+#define mdyn_jointbus_find MDYN_CAN_API(mdyn_jointbus_find)
+#define mdyn_jointbus_handle_frame MDYN_CAN_API(mdyn_jointbus_handle_frame)
+#define mdyn_jointbus_poll MDYN_CAN_API(mdyn_jointbus_poll)
+#define mdyn_jointbus_is_fresh MDYN_CAN_API(mdyn_jointbus_is_fresh)
+#define mdyn_jointbus_stale_mask MDYN_CAN_API(mdyn_jointbus_stale_mask)
+#define mdyn_jointbus_read MDYN_CAN_API(mdyn_jointbus_read)
+#define mdyn_jointbus_send_torque MDYN_CAN_API(mdyn_jointbus_send_torque)
+#define mdyn_jointbus_send_torques MDYN_CAN_API(mdyn_jointbus_send_torques)
+#define mdyn_jointbus_send_safe MDYN_CAN_API(mdyn_jointbus_send_safe)
+#define mdyn_jointbus_now_us MDYN_CAN_API(mdyn_jointbus_now_us)
+#define mdyn_jointbus_enable MDYN_CAN_API(mdyn_jointbus_enable)
+#define mdyn_jointbus_disable MDYN_CAN_API(mdyn_jointbus_disable)
+#define mdyn_jointbus_service MDYN_CAN_API(mdyn_jointbus_service)
+#define mdyn_jointbus_set_zero MDYN_CAN_API(mdyn_jointbus_set_zero)
+#define mdyn_jointbus_request_feedback MDYN_CAN_API(mdyn_jointbus_request_feedback)
+
 
 /* Joint modes (mdyn_joint_state.mode). */
 #define MDYN_JOINT_DISABLED 0u
@@ -224,6 +238,26 @@ int mdyn_jointbus_send_torque(mdyn_jointbus *bus, int j, mdyn_real tau);
  * the first failure code is returned. MDYN_OK; MDYN_ERR_NULL. O(n).
  */
 int mdyn_jointbus_send_torques(mdyn_jointbus *bus, const mdyn_real *tau);
+
+/*
+ * The safe command, to every joint, for a controller that stops driving the
+ * arm (stale feedback, a fault, shutdown): with damping > 0 (Nm s/rad at the
+ * joint), pure damping on MIT joints (p = v = kp = t = 0 and kd = damping /
+ * gear_ratio^2 at the motor: the motor's own loop brakes the joint and needs
+ * no fresh state from the host); zero torque on every other joint, and on
+ * MIT joints with damping 0. Then one SYNC when a CiA 402 joint is on the
+ * bus and use_sync is set. A failed send does not stop the others; the first
+ * failure code is returned (counted as tx failures). MDYN_OK; MDYN_ERR_NULL
+ * (also: no transport); MDYN_ERR_BAD_ARG (damping negative or not finite:
+ * nothing sent). O(n).
+ */
+int mdyn_jointbus_send_safe(mdyn_jointbus *bus, mdyn_real damping);
+
+/*
+ * The transport's clock (microseconds), or fallback_us when the bus has no
+ * transport (or bus is NULL). O(1).
+ */
+uint64_t mdyn_jointbus_now_us(const mdyn_jointbus *bus, uint64_t fallback_us);
 
 /*
  * Starts the enable (or disable) sequence of joint j, or of every joint

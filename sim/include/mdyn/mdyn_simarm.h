@@ -31,6 +31,19 @@
 #include "mdyn/mdyn_can.h"
 #include "mdyn/mdyn_can_mit.h"
 
+/* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
+#define mdyn_simarm_config_default MDYN_SIM_API(mdyn_simarm_config_default)
+#define mdyn_simarm_init MDYN_SIM_API(mdyn_simarm_init)
+#define mdyn_simarm_handle_frame MDYN_SIM_API(mdyn_simarm_handle_frame)
+#define mdyn_simarm_advance MDYN_SIM_API(mdyn_simarm_advance)
+#define mdyn_simarm_pause MDYN_SIM_API(mdyn_simarm_pause)
+#define mdyn_simarm_set_silent MDYN_SIM_API(mdyn_simarm_set_silent)
+
+/* Link-time configuration guard (mdyn_config.h): the simulator's structs
+ * hold models and per-joint arrays, so its symbols carry the core's settings
+ * (which include the scalar type of the MIT codec it uses). */
+#define MDYN_SIM_API(name) MDYN_CORE_API(name)
+
 typedef struct mdyn_simarm_config {
     mdyn_mit_range range;    /* every actuator's MIT ranges */
     uint16_t first_motor_id; /* joint j is motor first_motor_id + j (default 1) */
@@ -50,6 +63,8 @@ typedef struct mdyn_simarm_stats {
     uint32_t replies;        /* replies produced */
     uint32_t watchdog_trips; /* actuators that timed out (rising edges) */
     uint32_t steps;          /* physics steps */
+    uint32_t stalls;         /* pauses (mdyn_simarm_pause) */
+    uint64_t stall_max_us;   /* the longest pause */
 } mdyn_simarm_stats;
 
 typedef struct mdyn_simarm {
@@ -98,5 +113,22 @@ int mdyn_simarm_handle_frame(mdyn_simarm *sim, const mdyn_can_frame *f, uint64_t
  * matrix (the state is then left at the last good step).
  */
 int mdyn_simarm_advance(mdyn_simarm *sim, uint64_t now_us);
+
+/*
+ * Time stands still for the arm for gap_us: the physics clock, the release
+ * time and the actuators' last-command times move forward by gap_us, so
+ * that a simulator which was not scheduled for a while (a loaded host, an
+ * emulated machine) does not integrate the gap with stale commands, which
+ * real actuators would never see. Counted (stats.stalls, longest in
+ * stats.stall_max_us). MDYN_OK; MDYN_ERR_NULL. O(n).
+ */
+int mdyn_simarm_pause(mdyn_simarm *sim, uint64_t gap_us);
+
+/*
+ * Makes actuator j silent (1: it neither answers nor applies commands, as a
+ * motor whose CAN link is broken) or normal again (0). MDYN_OK;
+ * MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX. O(1).
+ */
+int mdyn_simarm_set_silent(mdyn_simarm *sim, int j, int silent);
 
 #endif /* MDYN_SIMARM_H */
