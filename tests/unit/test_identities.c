@@ -320,7 +320,63 @@ static void test_aba_inverts_rnea(void **state)
     printf("  [identities]   plain relative qdd error max %.3e (not asserted)\n", worst_rel);
 }
 
-/* ---- 4. bias and gravity --------------------------------------------------- */
+/* ---- 4. bias from the Christoffel symbols of M; gravity -------------------- */
+
+/*
+ * bias(q, qd) = C(q, qd) qd + G(q) against a computation that does not go
+ * through the Newton-Euler recursion of mdyn_bias (and mdyn_rnea): the
+ * Coriolis/centrifugal term from the Christoffel symbols of the CRBA mass
+ * matrix,
+ *   c_i = sum_{j,k} (dM_ij/dq_k - 1/2 dM_jk/dq_i) qd_j qd_k,
+ * with dM/dq_k by the 5-point stencil in q_k alone, and G from mdyn_gravity
+ * (its own path: subtree mass moments). The formula holds in any joint
+ * coordinates, so prismatic joints (metres; M is a polynomial of degree 2
+ * in each, which the stencil differentiates exactly) and branched trees
+ * (M_ij = 0 across branches, and so are its differences) need no special
+ * case; the armature is constant and drops out of dM/dq.
+ *
+ * Tolerance: the FD noise is ~ eps |M| / h per derivative (double ~ 1e-13,
+ * float ~ 3e-6 |M|, see FD_H) times |qd|^2, summed over up to n^2 terms;
+ * truncation h^4 / 30 times d^5 M / dq^5, at most ~ 2^5 |M| for trig
+ * polynomials of degree 2 per revolute coordinate (double ~ 1e-12, float
+ * ~ 2e-7); float also rounds q + h, moving the step by ~ eps |q| / h ~ 6e-6
+ * relative. So the FD part is held to TOL_FD relative to the size of the
+ * Coriolis terms, S_c = max_i sum_jk |Gamma_ijk qd_j qd_k| (at least
+ * max|M| max|qd|^2, the scale of the noise); b and G themselves carry
+ * rounding only, TU_TOL_TIGHT relative to S_g = max(|b|, |G|), which
+ * decides alone where c vanishes (n = 1: M is constant and b = G). The
+ * error is reported relative to max(S_c, S_g TU_TOL_TIGHT / TOL_FD), i.e.
+ * against TOL_FD. A wrong Coriolis term gives an O(1) error; 1 % of it
+ * (the term scaled by 1.01) already fails the float tolerance.
+ */
+static void christoffel_bias(const mdyn_model *m, const mdyn_real *q, const mdyn_real *qd,
+                             double *c, double *size)
+{
+    int n = m->n;
+    double dM[NMAX][NMAX * NMAX] = {{0}}; /* dM[k] = dM/dq_k */
+    double Md[NMAX * NMAX];
+    mdyn_real qs[NMAX];
+    for (int k = 0; k < n; ++k)
+        for (int s = 0; s < 4; ++s) {
+            memcpy(qs, q, sizeof(mdyn_real) * (size_t)n);
+            qs[k] = (mdyn_real)((double)q[k] + fd_off[s] * FD_H);
+            mass_matrix_d(m, qs, Md);
+            for (int e = 0; e < n * n; ++e) dM[k][e] += fd_w[s] * Md[e] / FD_H;
+        }
+    *size = 0.0;
+    for (int i = 0; i < n; ++i) {
+        double ci = 0.0, ai = 0.0;
+        for (int j = 0; j < n; ++j)
+            for (int k = 0; k < n; ++k) {
+                double t = (dM[k][i * n + j] - 0.5 * dM[i][j * n + k]) * (double)qd[j] *
+                           (double)qd[k];
+                ci += t;
+                ai += fabs(t);
+            }
+        c[i] = ci;
+        *size = dmax(*size, ai);
+    }
+}
 
 static void test_bias_gravity(void **state)
 {
@@ -332,23 +388,32 @@ static void test_bias_gravity(void **state)
         int n = m.n;
         for (int s = 0; s < NSTATES; ++s) {
             mdyn_real q[NMAX], qd[NMAX], zero[NMAX] = {0};
-            mdyn_real b1[NMAX], b2[NMAX], g1[NMAX], g2[NMAX];
+            mdyn_real b[NMAX], g1[NMAX], g2[NMAX];
+            double c[NMAX], Md[NMAX * NMAX], size_c;
             random_state(n, q, qd, NULL);
-            ok(mdyn_bias(&m, &g_data, q, qd, b1));
-            ok(mdyn_rnea(&m, &g_data, q, qd, zero, NULL, b2));
+            ok(mdyn_bias(&m, &g_data, q, qd, b));
             ok(mdyn_gravity(&m, &g_data, q, g1));
-            ok(mdyn_rnea(&m, &g_data, q, zero, zero, NULL, g2));
-            /* Rounding only; floor 1e-3 N m for models whose gravity
-             * torques vanish (vertical axes). */
-            double eb = tu_rel_err(b1, b2, (size_t)n, 1e-3);
-            double eg = tu_rel_err(g1, g2, (size_t)n, 1e-3);
+            christoffel_bias(&m, q, qd, c, &size_c);
+            mass_matrix_d(&m, q, Md);
+            double qdmax = maxabs(qd, n);
+            double sc = dmax(size_c, maxabs_d(Md, n * n) * qdmax * qdmax);
+            double sg = dmax(maxabs(b, n), maxabs(g1, n));
+            double eb = 0.0;
+            for (int i = 0; i < n; ++i)
+                track(&eb, fabs((double)b[i] - ((double)g1[i] + c[i])));
+            eb /= dmax(sc, sg * TU_TOL_TIGHT / TOL_FD);
             track(&worst_b, eb);
+            assert_true(eb <= TOL_FD);
+            /* mdyn_gravity's own path against the recursion with qd = qdd
+             * = 0: rounding only; floor 1e-3 N m for models whose gravity
+             * torques vanish (vertical axes). */
+            ok(mdyn_rnea(&m, &g_data, q, zero, zero, NULL, g2));
+            double eg = tu_rel_err(g1, g2, (size_t)n, 1e-3);
             track(&worst_g, eg);
-            assert_true(eb <= TU_TOL_TIGHT);
             assert_true(eg <= TU_TOL_TIGHT);
         }
     }
-    report("4 bias vs rnea(q, qd, 0)", worst_b, TU_TOL_TIGHT);
+    report("4 bias = Christoffel(FD of CRBA) qd qd + G", worst_b, TOL_FD);
     report("4 gravity vs rnea(q, 0, 0)", worst_g, TU_TOL_TIGHT);
 }
 
