@@ -84,9 +84,18 @@ run() {
     fi
 }
 
-for t in "$build"/tests/unit/test_* "$build"/tests/integration/test_*; do
-    case "$t" in *.o|*.d) continue ;; esac
-    [ -x "$t" ] || continue
+# The programs are the ones the sources name (a binary left over from a
+# renamed test is not run; one that was not built fails).
+for src in tests/unit/test_*.c tests/integration/test_*.c; do
+    [ -f "$src" ] || continue
+    t="$build/${src%.c}"
+    if [ ! -x "$t" ]; then
+        echo "== $t"
+        echo "run_tests: $t was not built (make test-build)"
+        failed=$((failed + 1))
+        failed_names="$failed_names $t"
+        continue
+    fi
     # shellcheck disable=SC2086
     run "$t" $wrap "$t"
 done

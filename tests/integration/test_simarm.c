@@ -14,58 +14,17 @@
 #include <cmocka.h>
 
 #include "test_util.h"
+#include "test_transport.h"
 #include "mdyn/mdyn_models.h"
 #include "mdyn/mdyn_gravcomp.h"
 #include "mdyn/mdyn_simarm.h"
 
-#define QUEUE 256
-
-/* Two queues: host -> arm and arm -> host. */
-typedef struct queue {
-    mdyn_can_frame f[QUEUE];
-    int head, tail;
-} queue;
-
-static queue to_arm, to_host;
-static uint64_t clock_us;
-
-static void q_push(queue *q, const mdyn_can_frame *f)
-{
-    assert_true(q->tail - q->head < QUEUE);
-    q->f[q->tail % QUEUE] = *f;
-    q->f[q->tail % QUEUE].timestamp_us = clock_us;
-    q->tail++;
-}
-
-static int q_pop(queue *q, mdyn_can_frame *f)
-{
-    if (q->head == q->tail) return 0;
-    *f = q->f[q->head % QUEUE];
-    q->head++;
-    return 1;
-}
-
-static int host_send(void *ctx, const mdyn_can_frame *f)
-{
-    (void)ctx;
-    q_push(&to_arm, f);
-    return MDYN_OK;
-}
-
-static int host_receive(void *ctx, mdyn_can_frame *f, uint32_t timeout_us)
-{
-    (void)ctx;
-    (void)timeout_us;
-    return q_pop(&to_host, f);
-}
-
-static uint64_t host_now(void *ctx)
-{
-    (void)ctx;
-    return clock_us;
-}
-
-static const mdyn_can_transport host_tr = {NULL, host_send, host_receive, host_now};
+/* The bus: the host's frames go into the transport's sent log, which the
+ * arm reads when arm_side runs (in the loop, at the next cycle: the latency
+ * of a bus and a firmware loop), not at send time; the arm's replies go onto
+ * the transport's receive queue. tt.now is the clock of both sides. */
+static test_transport tt;
+static int arm_seen; /* frames of the sent log the arm has handled */
 
 static mdyn_model plant, ctl_model;
 static mdyn_simarm sim;
@@ -76,12 +35,13 @@ static mdyn_gravcomp gc;
 /* The arm handles what the host sent, then physics runs to now. */
 static void arm_side(void)
 {
-    mdyn_can_frame f, reply;
-    while (q_pop(&to_arm, &f)) {
-        (void)mdyn_simarm_advance(&sim, clock_us);
-        if (mdyn_simarm_handle_frame(&sim, &f, clock_us, &reply) == 1) q_push(&to_host, &reply);
+    const mdyn_can_frame *f;
+    mdyn_can_frame reply;
+    while ((f = test_transport_next_sent(&tt, &arm_seen)) != NULL) {
+        (void)mdyn_simarm_advance(&sim, tt.now);
+        if (mdyn_simarm_handle_frame(&sim, f, tt.now, &reply) == 1) test_transport_push(&tt, &reply);
     }
-    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
 }
 
 static void setup_loop(const char *robot, const mdyn_real *q0, mdyn_real t_max)
@@ -90,9 +50,9 @@ static void setup_loop(const char *robot, const mdyn_real *q0, mdyn_real t_max)
     mdyn_gravcomp_config gcfg;
     mdyn_mit_range range = *mdyn_mit_find_range(NULL, 0, "ak80-9");
     int j;
-    memset(&to_arm, 0, sizeof to_arm);
-    memset(&to_host, 0, sizeof to_host);
-    clock_us = 1000000u;
+    test_transport_init(&tt);
+    arm_seen = 0;
+    tt.now = 1000000u;
     range.t_min = -t_max;
     range.t_max = t_max;
     assert_int_equal(mdyn_model_by_name(robot, &plant), MDYN_OK);
@@ -106,17 +66,17 @@ static void setup_loop(const char *robot, const mdyn_real *q0, mdyn_real t_max)
     mdyn_simarm_config_default(&scfg, &range);
     /* Geared joints: Coulomb 0.2 N m, viscous 0.05 N m s/rad (the defaults). */
     assert_int_equal(mdyn_simarm_init(&sim, &plant, &scfg, q0), MDYN_OK);
-    assert_int_equal(mdyn_jointbus_init(&bus, joints, plant.n, &host_tr), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_init(&bus, joints, plant.n, &tt.iface), MDYN_OK);
     mdyn_gravcomp_config_default(&gcfg);
     gcfg.auto_resume = 1;
     gcfg.resume_after_us = 5000u;
     assert_int_equal(mdyn_gravcomp_init(&gc, &ctl_model, &bus, &gcfg), MDYN_OK);
     /* Switch on: enable the drives and wait for their state before the
      * first torque command, as the gravcomp program does. */
-    assert_int_equal(mdyn_jointbus_enable(&bus, -1, clock_us), MDYN_OK);
-    for (j = 0; j < 50 && mdyn_gravcomp_clear_fault(&gc, clock_us) != MDYN_OK; ++j) {
-        clock_us += 1000u;
-        (void)mdyn_jointbus_service(&bus, clock_us);
+    assert_int_equal(mdyn_jointbus_enable(&bus, -1, tt.now), MDYN_OK);
+    for (j = 0; j < 50 && mdyn_gravcomp_clear_fault(&gc, tt.now) != MDYN_OK; ++j) {
+        tt.now += 1000u;
+        (void)mdyn_jointbus_service(&bus, tt.now);
         arm_side();
         (void)mdyn_jointbus_poll(&bus, 0, 256);
     }
@@ -132,12 +92,12 @@ static double run_loop(double seconds, const mdyn_real *q0, int compensate)
     long c;
     int j;
     for (c = 0; c < cycles; ++c) {
-        clock_us += 1000u;
+        tt.now += 1000u;
         arm_side();
         (void)mdyn_jointbus_poll(&bus, 0, 256);
-        (void)mdyn_jointbus_service(&bus, clock_us);
+        (void)mdyn_jointbus_service(&bus, tt.now);
         if (compensate) {
-            (void)mdyn_gravcomp_step(&gc, clock_us);
+            (void)mdyn_gravcomp_step(&gc, tt.now);
         } else {
             mdyn_real zeros[MDYN_MAX_DOF] = {0};
             (void)mdyn_jointbus_send_torques(&bus, zeros);
@@ -200,31 +160,31 @@ static void test_watchdog_and_motor_mode(void **state)
     setup_loop("mit_arm3", NULL, (mdyn_real)18.0);
     /* Out of motor mode: a command is answered but applies no torque. */
     assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_EXIT, &cmd), MDYN_OK);
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
     assert_int_equal(mdyn_mit_encode_command(&sim.cfg.range, 1, &c, &cmd, NULL), MDYN_OK);
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
-    clock_us += 1000u;
-    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
+    tt.now += 1000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
     assert_true(sim.tau[0] == 0);
     /* Enter motor mode, command again: torque applied (within saturation). */
     assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_ENTER, &cmd), MDYN_OK);
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
     assert_int_equal(mdyn_mit_encode_command(&sim.cfg.range, 1, &c, &cmd, NULL), MDYN_OK);
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 1);
-    clock_us += 1000u;
-    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
+    tt.now += 1000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
     assert_true(fabs((double)sim.tau[0] - 5.0) < 0.01);
     /* Commands stop: after the 25 ms watchdog the torque is zero. */
-    clock_us += 30000u;
-    assert_int_equal(mdyn_simarm_advance(&sim, clock_us), MDYN_OK);
+    tt.now += 30000u;
+    assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
     assert_true(sim.tau[0] == 0);
     assert_int_equal((int)sim.stats.watchdog_trips, 1);
     /* Foreign IDs and silent actuators get no answer. */
     cmd.id = 0x55;
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 0);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 0);
     sim.silent[1] = 1;
     cmd.id = 2;
-    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, clock_us, &reply), 0);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 0);
 }
 
 int main(void)

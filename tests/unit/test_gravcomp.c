@@ -14,75 +14,44 @@
 #include <cmocka.h>
 
 #include "test_util.h"
+#include "test_transport.h"
 #include "mdyn/mdyn_gravcomp.h"
 
 #define NJ 2
-#define QUEUE 64
 
-/* ---- In-memory transport with two simulated MIT motors ---------------- */
+/* ---- Two simulated MIT motors, the in-memory transport's peer --------- */
 
-typedef struct fake_bus {
-    uint64_t now;
-    mdyn_can_frame rx[QUEUE]; /* frames waiting for the host */
-    int rx_head;
-    int rx_tail;
+typedef struct motors {
     mdyn_can_frame last_cmd[NJ + 1]; /* last frame to motor ID k (1..NJ) */
-    int sent;
-    int silent[NJ + 1];   /* 1: motor k does not answer */
-    double q[NJ + 1];     /* motor positions reported */
+    int silent[NJ + 1];              /* 1: motor k does not answer */
+    double q[NJ + 1];                /* motor positions reported */
     double qd[NJ + 1];
     const mdyn_mit_range *range;
-} fake_bus;
+} motors;
 
-static fake_bus fb;
+static test_transport tt;
+static motors motor;
 
-static void push_rx(const mdyn_can_frame *f)
+/* The motor addressed answers every frame with its state (original layout). */
+static void motors_on_send(void *peer, const mdyn_can_frame *f, test_transport *t)
 {
-    fb.rx[fb.rx_tail % QUEUE] = *f;
-    fb.rx[fb.rx_tail % QUEUE].timestamp_us = fb.now;
-    fb.rx_tail++;
-}
-
-static int fake_send(void *ctx, const mdyn_can_frame *f)
-{
-    (void)ctx;
-    fb.sent++;
+    motors *m = (motors *)peer;
     if ((f->id >= 1u) && (f->id <= (uint32_t)NJ)) {
         const int k = (int)f->id;
-        fb.last_cmd[k] = *f;
-        if (!fb.silent[k]) {
-            /* The motor answers every frame with its state (original layout). */
+        m->last_cmd[k] = *f;
+        if (!m->silent[k]) {
             mdyn_mit_reply r;
             mdyn_can_frame out;
             memset(&r, 0, sizeof r);
             r.motor_id = (uint8_t)k;
-            r.p = (mdyn_real)fb.q[k];
-            r.v = (mdyn_real)fb.qd[k];
+            r.p = (mdyn_real)m->q[k];
+            r.v = (mdyn_real)m->qd[k];
             r.t = 0;
-            assert_int_equal(mdyn_mit_encode_reply(fb.range, MDYN_MIT_REPLY_ORIGINAL, 0, &r, &out), MDYN_OK);
-            push_rx(&out);
+            assert_int_equal(mdyn_mit_encode_reply(m->range, MDYN_MIT_REPLY_ORIGINAL, 0, &r, &out), MDYN_OK);
+            test_transport_push(t, &out); /* stamped with the transport's clock */
         }
     }
-    return MDYN_OK;
 }
-
-static int fake_receive(void *ctx, mdyn_can_frame *f, uint32_t timeout_us)
-{
-    (void)ctx;
-    (void)timeout_us;
-    if (fb.rx_head == fb.rx_tail) return 0;
-    *f = fb.rx[fb.rx_head % QUEUE];
-    fb.rx_head++;
-    return 1;
-}
-
-static uint64_t fake_now(void *ctx)
-{
-    (void)ctx;
-    return fb.now;
-}
-
-static const mdyn_can_transport transport = {NULL, fake_send, fake_receive, fake_now};
 
 /* ---- Fixture --------------------------------------------------------- */
 
@@ -97,13 +66,13 @@ static mdyn_real q_used[NJ]; /* the state the last step computed with */
 static double commanded_torque(int k, double *kd)
 {
     mdyn_mit_command cmd;
-    assert_int_equal(mdyn_mit_decode_command(fb.range, &fb.last_cmd[k], &cmd), MDYN_OK);
+    assert_int_equal(mdyn_mit_decode_command(motor.range, &motor.last_cmd[k], &cmd), MDYN_OK);
     if (kd != NULL) *kd = (double)cmd.kd;
     return (double)cmd.t;
 }
 
 /* One MIT torque quantum of the range: (t_max - t_min) / 4095. */
-static double t_quantum(void) { return (double)(fb.range->t_max - fb.range->t_min) / 4095.0; }
+static double t_quantum(void) { return (double)(motor.range->t_max - motor.range->t_min) / 4095.0; }
 
 static void pump(void) { (void)mdyn_jointbus_poll(&bus, 0, 64); }
 
@@ -111,10 +80,10 @@ static void pump(void) { (void)mdyn_jointbus_poll(&bus, 0, 64); }
 static int cycle(uint32_t dt_us)
 {
     int rc;
-    fb.now += dt_us;
+    tt.now += dt_us;
     pump();
     assert_int_equal(mdyn_jointbus_read(&bus, q_used, NULL, NULL), MDYN_OK);
-    rc = mdyn_gravcomp_step(&gc, fb.now);
+    rc = mdyn_gravcomp_step(&gc, tt.now);
     pump();
     return rc;
 }
@@ -122,28 +91,30 @@ static int cycle(uint32_t dt_us)
 static void setup_arm(const mdyn_gravcomp_config *cfg)
 {
     int j;
-    memset(&fb, 0, sizeof fb);
-    fb.now = 1000000u;
-    fb.range = mdyn_mit_find_range(NULL, 0, "ak80-9");
-    assert_non_null(fb.range);
+    memset(&motor, 0, sizeof motor);
+    test_transport_init(&tt);
+    test_transport_set_peer(&tt, motors_on_send, &motor);
+    tt.now = 1000000u;
+    motor.range = mdyn_mit_find_range(NULL, 0, "ak80-9");
+    assert_non_null(motor.range);
     /* The lecture's arm, lighter so that gravity stays inside +-18 N m. */
     tu_lecture_point_mass(&model, 0.6, 0.4, 0.5, 0.4, 9.81);
     for (j = 0; j < NJ; ++j) {
         assert_int_equal(mdyn_can_joint_config_default(&joints[j], MDYN_CAN_PROTO_MIT, (uint32_t)(j + 1)), MDYN_OK);
-        joints[j].mit_range = *fb.range;
+        joints[j].mit_range = *motor.range;
         joints[j].stale_after_us = 20000u;
         joints[j].torque_limit = (mdyn_real)17.0;
     }
-    assert_int_equal(mdyn_jointbus_init(&bus, joints, NJ, &transport), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_init(&bus, joints, NJ, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, cfg), MDYN_OK);
-    fb.q[1] = 1.0;
-    fb.q[2] = -0.5;
+    motor.q[1] = 1.0;
+    motor.q[2] = -0.5;
     /* Enable: enter motor mode until the motors answer. */
-    assert_int_equal(mdyn_jointbus_enable(&bus, -1, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_enable(&bus, -1, tt.now), MDYN_OK);
     for (j = 0; j < 10; ++j) {
-        (void)mdyn_jointbus_service(&bus, fb.now);
+        (void)mdyn_jointbus_service(&bus, tt.now);
         pump();
-        fb.now += 1000u;
+        tt.now += 1000u;
     }
     for (j = 0; j < NJ; ++j) assert_int_equal(bus.joint[j].mode, MDYN_JOINT_ENABLED);
 }
@@ -177,10 +148,10 @@ static void test_torques_equal_gravity(void **state)
     setup_arm(&cfg);
     /* The controller starts in the safe state until it clears: manual. */
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     for (i = 0; i < 20; ++i) {
-        fb.q[1] = 1.0 + 0.05 * i;
-        fb.q[2] = -0.5 + 0.03 * i;
+        motor.q[1] = 1.0 + 0.05 * i;
+        motor.q[2] = -0.5 + 0.03 * i;
         assert_int_equal(cycle(1000), MDYN_OK);
         reference_gravity(g);
         for (j = 0; j < NJ; ++j) {
@@ -203,7 +174,7 @@ static void test_torque_limit_and_slew(void **state)
     assert_int_equal(mdyn_model_set_limits(&model, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, (mdyn_real)1.5),
                      MDYN_OK);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     /* First cycles after the fault ramp up from zero by 0.1 N m per cycle. */
     assert_int_equal(cycle(1000), MDYN_OK);
     assert_true(fabs((double)gc.tau_last[0]) <= 0.1 * (1 + 1e-5)); /* float: dt rounds */
@@ -225,10 +196,10 @@ static void test_stale_joint_safe_state_and_manual_recovery(void **state)
     (void)state;
     setup_arm(&cfg);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     /* Motor 2 stops answering: within its 20 ms deadline the controller goes safe. */
-    fb.silent[2] = 1;
+    motor.silent[2] = 1;
     for (i = 0; i < 19; ++i) assert_int_equal(cycle(1000), MDYN_OK);
     for (i = 0; i < 3 && gc.fault == 0; ++i) (void)cycle(1000);
     assert_true(gc.fault & MDYN_GRAVCOMP_FAULT_STALE);
@@ -239,11 +210,11 @@ static void test_stale_joint_safe_state_and_manual_recovery(void **state)
     assert_true(fabs(commanded_torque(2, NULL)) <= t_quantum());
     assert_int_equal((int)gc.stats.faults, 1);
     /* Clearing is refused while stale. */
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_ERR_CAN_TIMEOUT);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_ERR_CAN_TIMEOUT);
     /* The motor returns: still latched (manual resume) until cleared. */
-    fb.silent[2] = 0;
+    motor.silent[2] = 0;
     for (i = 0; i < 5; ++i) assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     assert_int_equal((int)gc.stats.resumes, 2);
 }
@@ -261,10 +232,10 @@ static void test_auto_resume(void **state)
     for (i = 0; i < 5 && gc.fault != 0; ++i) (void)cycle(1000);
     assert_int_equal((int)gc.fault, 0);
     assert_int_equal(cycle(1000), MDYN_OK);
-    fb.silent[1] = 1;
+    motor.silent[1] = 1;
     for (i = 0; i < 30 && gc.fault == 0; ++i) (void)cycle(1000);
     assert_true(gc.fault & MDYN_GRAVCOMP_FAULT_STALE);
-    fb.silent[1] = 0;
+    motor.silent[1] = 0;
     for (i = 0; i < 30 && gc.fault != 0; ++i) (void)cycle(1000);
     assert_int_equal((int)gc.fault, 0);
 }
@@ -276,17 +247,17 @@ static void test_bus_off(void **state)
     (void)state;
     setup_arm(&cfg);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     memset(&err, 0, sizeof err);
     err.flags = MDYN_CAN_FLAG_ERR;
     err.id = MDYN_CAN_ERR_BUSOFF;
     err.len = 8;
-    push_rx(&err);
+    test_transport_push(&tt, &err);
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_BUS_OFF);
     assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
     /* Bus-off is an event: once cleared, fresh states resume. */
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
 }
 
@@ -296,19 +267,19 @@ static void test_nonfinite_guard(void **state)
     (void)state;
     setup_arm(&cfg);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     /* A corrupted state (white box: decoders never produce one) goes safe
      * before any torque is computed from it. */
-    fb.now += 1000u;
+    tt.now += 1000u;
     pump();
     bus.joint[0].position = (mdyn_real)NAN;
-    assert_int_equal(mdyn_gravcomp_step(&gc, fb.now), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
+    assert_int_equal(mdyn_gravcomp_step(&gc, tt.now), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
     assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
     /* A model whose gravity overflows: the computed torque is refused. */
     pump();
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     {
         /* m g |c| = (MAX / 10) 1e5 1e5 overflows in double and float. */
         const mdyn_real huge_g[3] = {0, (mdyn_real)-1e5, 0};
@@ -317,7 +288,7 @@ static void test_nonfinite_guard(void **state)
         assert_int_equal(mdyn_model_set_gravity(&model, huge_g), MDYN_OK);
         assert_int_equal(mdyn_model_set_payload(&model, 1, MDYN_REAL_MAX / 10, com, I0), MDYN_OK);
     }
-    fb.q[1] = 1.0;
+    motor.q[1] = 1.0;
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
     assert_true(fabs(commanded_torque(2, NULL)) <= t_quantum());
 }
@@ -332,7 +303,7 @@ static void test_damping_safe_command(void **state)
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
     /* kd at the motor = 2 / g^2 = 2 (gear 1); t = 0. */
     assert_true(fabs(commanded_torque(1, &kd)) <= t_quantum());
-    assert_true(fabs(kd - 2.0) <= (double)(fb.range->kd_max - fb.range->kd_min) / 4095.0);
+    assert_true(fabs(kd - 2.0) <= (double)(motor.range->kd_max - motor.range->kd_min) / 4095.0);
 }
 
 static void test_limit_spring_and_payload(void **state)
@@ -348,7 +319,7 @@ static void test_limit_spring_and_payload(void **state)
     assert_int_equal(mdyn_model_set_limits(&model, 1, (mdyn_real)-0.2, (mdyn_real)0.2, MDYN_NO_LIMIT, MDYN_NO_LIMIT),
                      MDYN_OK);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     /* Joint 1 at -0.5 rad is 0.4 rad below the edge of its soft zone
      * (q_min + margin = -0.1): spring 10 * (-0.1 - (-0.5)) = +4 N m on top
      * of gravity. */
@@ -358,7 +329,7 @@ static void test_limit_spring_and_payload(void **state)
     assert_true(fabs(commanded_torque(2, NULL) - (g[1] + 10.0 * (-0.1 - (double)q_used[1]))) <=
                 t_quantum());
     /* Inside the limits: no spring. A payload on link 1 changes G. */
-    fb.q[2] = 0.0;
+    motor.q[2] = 0.0;
     assert_int_equal(mdyn_gravcomp_set_payload(&gc, 1, (mdyn_real)0.3, com, I0), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
@@ -376,13 +347,13 @@ static void test_no_ramp_catches_the_arm(void **state)
     cfg.torque_slew = (mdyn_real)100.0;
     setup_arm(&cfg);
     (void)cycle(1000);
-    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, fb.now), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     /* The first cycle after the fault sends G at once ... */
     assert_int_equal(cycle(1000), MDYN_OK);
     reference_gravity(g);
     for (j = 0; j < NJ; ++j) assert_true(fabs(commanded_torque(j + 1, NULL) - g[j]) <= t_quantum());
     /* ... later changes are slew-limited: a 1 rad jump moves tau by 0.1 N m. */
-    fb.q[1] += 1.0;
+    motor.q[1] += 1.0;
     (void)cycle(1000);
     (void)cycle(1000);
     assert_true(fabs((double)gc.tau_last[0] - g[0]) <= 0.2 * (1 + 1e-5));

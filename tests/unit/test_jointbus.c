@@ -16,6 +16,7 @@
 
 #include "mdyn/mdyn_jointbus.h"
 #include "test_can_util.h"
+#include "test_transport.h"
 
 #define PI 3.14159265358979323846
 
@@ -223,8 +224,7 @@ static void test_init_checks(void **state)
 /* ------------------------------------------------------- reception -- */
 
 typedef struct rig {
-    tc_bus tb;
-    mdyn_can_transport tr;
+    test_transport tt;
     mdyn_can_joint_config cfg[4];
     mdyn_jointbus bus;
 } rig;
@@ -234,7 +234,7 @@ typedef struct rig {
  * Joint 2: ODrive node 5. Joint 3: Damiao motor 3 replying on 0x13. */
 static void rig_mixed(rig *r)
 {
-    tc_init(&r->tb, &r->tr);
+    test_transport_init(&r->tt);
     r->cfg[0] = mit(1, 0);
     r->cfg[0].gear_ratio = 2;
     r->cfg[0].direction = -1;
@@ -245,7 +245,7 @@ static void rig_mixed(rig *r)
     r->cfg[2] = joint(MDYN_CAN_PROTO_ODRIVE, 5);
     r->cfg[2].torque_limit = 10;
     r->cfg[3] = damiao(3, 0x13);
-    assert_int_equal(mdyn_jointbus_init(&r->bus, r->cfg, 4, &r->tr), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_init(&r->bus, r->cfg, 4, &r->tt.iface), MDYN_OK);
 }
 
 /*
@@ -401,12 +401,12 @@ static void test_counters(void **state)
     assert_int_equal(r.bus.counters.rx_frames, 13);
     assert_int_equal(r.bus.counters.rx_decoded, 0);
     /* Through poll: a receive overrun code and a receive error. */
-    r.tb.receive_rc = MDYN_ERR_CAN_RX_OVERRUN;
+    test_transport_fail_receive(&r.tt, MDYN_ERR_CAN_RX_OVERRUN);
     f = tc_frame(0, 6, mitp);
-    tc_push(&r.tb, &f);
+    test_transport_push(&r.tt, &f);
     assert_int_equal(mdyn_jointbus_poll(&r.bus, 100, 10), 1);
     assert_int_equal(r.bus.counters.rx_overruns, 2);
-    r.tb.receive_rc = MDYN_ERR_CAN_IFACE_DOWN;
+    test_transport_fail_receive(&r.tt, MDYN_ERR_CAN_IFACE_DOWN);
     assert_int_equal(mdyn_jointbus_poll(&r.bus, 100, 10), MDYN_ERR_CAN_IFACE_DOWN);
     assert_int_equal(r.bus.counters.rx_errors, 1);
     assert_int_equal(mdyn_jointbus_handle_frame(NULL, &f, 1), MDYN_ERR_NULL);
@@ -423,17 +423,17 @@ static void test_poll(void **state)
     (void)state;
     rig_mixed(&r);
     for (k = 0; k < 5; ++k) {
-        tc_push(&r.tb, &f);
+        test_transport_push(&r.tt, &f);
     }
-    r.tb.now = 4242;
+    r.tt.now = 4242;
     assert_int_equal(mdyn_jointbus_poll(&r.bus, 1000, 3), 3);
-    assert_int_equal(r.tb.receive_calls, 3);
-    assert_int_equal(r.tb.timeouts[0], 1000);
-    assert_int_equal(r.tb.timeouts[1], 0);
-    assert_int_equal(r.tb.timeouts[2], 0);
+    assert_int_equal(r.tt.receive_calls, 3);
+    assert_int_equal(test_transport_timeout(&r.tt, 0), 1000);
+    assert_int_equal(test_transport_timeout(&r.tt, 1), 0);
+    assert_int_equal(test_transport_timeout(&r.tt, 2), 0);
     assert_int_equal(r.bus.joint[0].last_rx_us, 4242);
     assert_int_equal(mdyn_jointbus_poll(&r.bus, 1000, 10), 2); /* then the queue is empty */
-    assert_int_equal(r.tb.timeouts[3], 1000);
+    assert_int_equal(test_transport_timeout(&r.tt, 3), 1000);
     assert_int_equal(mdyn_jointbus_poll(&r.bus, 1000, 0), 0);
     assert_int_equal(r.bus.joint[0].rx_count, 5);
     {
@@ -478,14 +478,13 @@ static void test_staleness(void **state)
 static void test_cia402_heartbeat(void **state)
 {
     static const uint8_t t1[6] = {0x37, 0x02, 0x40, 0xE2, 0x01, 0x00};
-    tc_bus tb;
-    mdyn_can_transport tr;
+    test_transport tt;
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
     mdyn_can_frame f;
     (void)state;
-    tc_init(&tb, &tr);
-    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tr), MDYN_OK);
+    test_transport_init(&tt);
+    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     f = tc_frame(0x183, 6, t1);
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
     expect_near((double)bus.joint[0].position, 123456.0 * 2 * PI / 65536, 1e-9 * 123456 + TOL, "q");
@@ -529,11 +528,11 @@ static void test_send_torques(void **state)
     (void)state;
     rig_mixed(&r);
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, tau), MDYN_OK);
-    assert_int_equal(r.tb.n_tx, 4); /* no CiA 402 joint: no SYNC */
-    tc_expect_frame(&r.tb.tx[0], 1, 0, 8, w0, "joint 0");
-    tc_expect_frame(&r.tb.tx[1], 2, 0, 8, w1, "joint 1");
-    tc_expect_frame(&r.tb.tx[2], 0xAE, 0, 4, w2, "joint 2");
-    tc_expect_frame(&r.tb.tx[3], 3, 0, 8, w3, "joint 3");
+    assert_int_equal(r.tt.n_sent, 4); /* no CiA 402 joint: no SYNC */
+    tc_expect_frame(test_transport_sent(&r.tt, 0), 1, 0, 8, w0, "joint 0");
+    tc_expect_frame(test_transport_sent(&r.tt, 1), 2, 0, 8, w1, "joint 1");
+    tc_expect_frame(test_transport_sent(&r.tt, 2), 0xAE, 0, 4, w2, "joint 2");
+    tc_expect_frame(test_transport_sent(&r.tt, 3), 3, 0, 8, w3, "joint 3");
     assert_int_equal(r.bus.counters.tx_frames, 4);
     assert_int_equal(r.bus.counters.clamped_commands, 0);
     /* A NaN anywhere: nothing at all is sent. */
@@ -543,7 +542,7 @@ static void test_send_torques(void **state)
     bad[0] = -(mdyn_real)INFINITY;
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_ERR_NONFINITE_TAU);
     assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 1, (mdyn_real)NAN), MDYN_ERR_NONFINITE_TAU);
-    assert_int_equal(r.tb.n_tx, 4);
+    assert_int_equal(r.tt.n_sent, 4);
     assert_int_equal(r.bus.counters.nonfinite_commands, 3);
     /* Clamping: joint 0 limit 5 Nm (raw 2.5); joint 1 limit 100 but T range 18. */
     bad[0] = 50;
@@ -551,13 +550,13 @@ static void test_send_torques(void **state)
     bad[2] = 0;
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_OK);
     assert_int_equal(r.bus.counters.clamped_commands, 2);
-    assert_int_equal(r.tb.tx[5].data[6] & 0x0F, 0x0F); /* joint 1 at T max: 0xFFF */
-    assert_int_equal(r.tb.tx[5].data[7], 0xFF);
+    assert_int_equal(test_transport_sent(&r.tt, 5)->data[6] & 0x0F, 0x0F); /* joint 1 at T max: 0xFFF */
+    assert_int_equal(test_transport_sent(&r.tt, 5)->data[7], 0xFF);
     /* A transmit failure is counted; the other joints still go out. */
-    r.tb.fail_send_at = r.tb.send_calls + 1;
+    test_transport_fail_send(&r.tt, 2, MDYN_ERR_CAN_TX_FULL); /* the second send from now */
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, tau), MDYN_ERR_CAN_TX_FULL);
     assert_int_equal(r.bus.counters.tx_failures, 1);
-    assert_int_equal(r.tb.n_tx, 8 + 3);
+    assert_int_equal(r.tt.n_sent, 8 + 3);
     assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 4, 0), MDYN_ERR_BAD_INDEX);
     assert_int_equal(mdyn_jointbus_send_torque(NULL, 0, 0), MDYN_ERR_NULL);
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, NULL), MDYN_ERR_NULL);
@@ -569,22 +568,21 @@ static void test_send_torques(void **state)
 static void test_send_cia402(void **state)
 {
     static const uint8_t w[5] = {0x00, 0x00, 0xFA, 0x00, 0x0A};
-    tc_bus tb;
-    mdyn_can_transport tr;
+    test_transport tt;
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
     const mdyn_real tau[1] = {(mdyn_real)0.5};
     (void)state;
     c.rated_torque = 2;
-    tc_init(&tb, &tr);
-    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tr), MDYN_OK);
+    test_transport_init(&tt);
+    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_jointbus_send_torques(&bus, tau), MDYN_OK);
-    assert_int_equal(tb.n_tx, 2);
-    tc_expect_frame(&tb.tx[0], 0x203, 0, 5, w, "RPDO");
-    tc_expect_frame(&tb.tx[1], 0x080, 0, 0, NULL, "SYNC");
+    assert_int_equal(tt.n_sent, 2);
+    tc_expect_frame(test_transport_sent(&tt, 0), 0x203, 0, 5, w, "RPDO");
+    tc_expect_frame(test_transport_sent(&tt, 1), 0x080, 0, 0, NULL, "SYNC");
     bus.use_sync = 0;
     assert_int_equal(mdyn_jointbus_send_torques(&bus, tau), MDYN_OK);
-    assert_int_equal(tb.n_tx, 3);
+    assert_int_equal(tt.n_sent, 3);
 }
 
 static void test_set_zero_request(void **state)
@@ -594,10 +592,10 @@ static void test_set_zero_request(void **state)
     (void)state;
     rig_mixed(&r);
     assert_int_equal(mdyn_jointbus_set_zero(&r.bus, 1), MDYN_OK);
-    tc_expect_frame(&r.tb.tx[0], 2, 0, 8, z, "set zero");
+    tc_expect_frame(test_transport_sent(&r.tt, 0), 2, 0, 8, z, "set zero");
     assert_int_equal(mdyn_jointbus_set_zero(&r.bus, 2), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_jointbus_request_feedback(&r.bus, 2), MDYN_OK);
-    tc_expect_frame(&r.tb.tx[1], 0xA9, MDYN_CAN_FLAG_RTR, 0, NULL, "request");
+    tc_expect_frame(test_transport_sent(&r.tt, 1), 0xA9, MDYN_CAN_FLAG_RTR, 0, NULL, "request");
     assert_int_equal(mdyn_jointbus_request_feedback(&r.bus, 0), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_jointbus_set_zero(&r.bus, 9), MDYN_ERR_BAD_INDEX);
     assert_int_equal(mdyn_jointbus_request_feedback(NULL, 0), MDYN_ERR_NULL);
@@ -633,10 +631,10 @@ static void test_sequence_mit(void **state)
     assert_int_equal(mdyn_jointbus_enable(&r.bus, 0, 1000), MDYN_OK);
     assert_int_equal(r.bus.joint[0].mode, MDYN_JOINT_ENABLING);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 1000), 1);
-    assert_int_equal(r.tb.n_tx, 1);
-    tc_expect_frame(&r.tb.tx[0], 1, 0, 8, fc, "enter");
+    assert_int_equal(r.tt.n_sent, 1);
+    tc_expect_frame(test_transport_sent(&r.tt, 0), 1, 0, 8, fc, "enter");
     assert_int_equal(mdyn_jointbus_service(&r.bus, 1500), 1); /* not yet due again */
-    assert_int_equal(r.tb.n_tx, 1);
+    assert_int_equal(r.tt.n_sent, 1);
     f = mit_reply(0, 1);
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 1600), 0);
     assert_int_equal(r.bus.joint[0].mode, MDYN_JOINT_ENABLED);
@@ -644,16 +642,16 @@ static void test_sequence_mit(void **state)
     /* Disable: FD, then the reply. */
     assert_int_equal(mdyn_jointbus_disable(&r.bus, 0, 3000), MDYN_OK);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 3000), 1);
-    tc_expect_frame(&r.tb.tx[1], 1, 0, 8, fd, "exit");
+    tc_expect_frame(test_transport_sent(&r.tt, 1), 1, 0, 8, fd, "exit");
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 3100), 0);
     assert_int_equal(r.bus.joint[0].mode, MDYN_JOINT_DISABLED);
     /* Joint 1 never answers: resent every 20 ms, fault after 1 s. */
     assert_int_equal(mdyn_jointbus_enable(&r.bus, 1, 10000), MDYN_OK);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 10000), 1);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 29999), 1);
-    assert_int_equal(r.tb.n_tx, 3);
+    assert_int_equal(r.tt.n_sent, 3);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 30000), 1);
-    assert_int_equal(r.tb.n_tx, 4);
+    assert_int_equal(r.tt.n_sent, 4);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 1010001), 0);
     assert_int_equal(r.bus.joint[1].mode, MDYN_JOINT_FAULT);
     assert_int_equal(r.bus.counters.sequence_timeouts, 1);
@@ -703,10 +701,10 @@ static void test_sequence_odrive(void **state)
     rig_mixed(&r);
     assert_int_equal(mdyn_jointbus_enable(&r.bus, 2, 100), MDYN_OK);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 100), 1);
-    assert_int_equal(r.tb.n_tx, 3);
-    tc_expect_frame(&r.tb.tx[0], 0xAB, 0, 8, mode, "controller mode");
-    tc_expect_frame(&r.tb.tx[1], 0xAE, 0, 4, zero, "zero torque");
-    tc_expect_frame(&r.tb.tx[2], 0xA7, 0, 4, closed, "closed loop");
+    assert_int_equal(r.tt.n_sent, 3);
+    tc_expect_frame(test_transport_sent(&r.tt, 0), 0xAB, 0, 8, mode, "controller mode");
+    tc_expect_frame(test_transport_sent(&r.tt, 1), 0xAE, 0, 4, zero, "zero torque");
+    tc_expect_frame(test_transport_sent(&r.tt, 2), 0xA7, 0, 4, closed, "closed loop");
     f = odrive_hb(5, 0, MDYN_ODRIVE_STATE_IDLE);
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 200), 2);
     assert_int_equal(r.bus.joint[2].mode, MDYN_JOINT_ENABLING);
@@ -716,7 +714,7 @@ static void test_sequence_odrive(void **state)
     /* Disable: requested state idle until the heartbeat says so. */
     assert_int_equal(mdyn_jointbus_disable(&r.bus, 2, 400), MDYN_OK);
     assert_int_equal(mdyn_jointbus_service(&r.bus, 400), 1);
-    tc_expect_frame(&r.tb.tx[3], 0xA7, 0, 4, idle, "idle");
+    tc_expect_frame(test_transport_sent(&r.tt, 3), 0xA7, 0, 4, idle, "idle");
     f = odrive_hb(5, 0, MDYN_ODRIVE_STATE_IDLE);
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 500), 2);
     assert_int_equal(r.bus.joint[2].mode, MDYN_JOINT_DISABLED);
@@ -733,73 +731,77 @@ static void test_sequence_odrive(void **state)
     assert_int_equal(r.bus.counters.drive_faults, 1);
 }
 
-/* A simulated CiA 402 drive on the in-memory bus: applies each RPDO's
- * controlword and answers each SYNC with TPDO1 and TPDO2. */
+/* A simulated CiA 402 drive on the in-memory bus (the transport's peer):
+ * applies each RPDO's controlword and answers each SYNC with TPDO1 and TPDO2. */
 typedef struct drive {
     uint16_t sw;
     uint16_t last_cw;
     int started;
+    uint32_t node;
+    uint16_t cw[64]; /* the controlwords received, in order */
+    int n_cw;
 } drive;
 
-static void drive_step(drive *d, tc_bus *tb, int *seen_tx, uint32_t node, uint16_t *cw_log, int *n_cw)
+static void drive_on_send(void *peer, const mdyn_can_frame *f, test_transport *tt)
 {
+    drive *d = (drive *)peer;
     const mdyn_cia402_mapping *m = mdyn_cia402_default_mapping();
-    for (; *seen_tx < tb->n_tx; ++*seen_tx) {
-        const mdyn_can_frame *f = &tb->tx[*seen_tx];
-        mdyn_cia402_command c;
-        if ((f->id == 0) && (f->len == 2) && (f->data[0] == MDYN_CANOPEN_NMT_START) && (f->data[1] == node)) {
-            mdyn_can_frame hb;
-            d->started = 1;
-            assert_int_equal(mdyn_canopen_encode_heartbeat(node, MDYN_CANOPEN_HB_OPERATIONAL, &hb), MDYN_OK);
-            tc_push(tb, &hb);
-        } else if (mdyn_cia402_decode_rpdo(m, node, f, &c) == MDYN_OK) {
-            cw_log[(*n_cw)++] = c.controlword;
-            d->sw = mdyn_cia402_simulate(d->sw, c.controlword, d->last_cw);
-            d->last_cw = c.controlword;
-        } else if ((f->id == 0x80) && d->started) {
-            mdyn_cia402_feedback fb;
-            mdyn_can_frame t;
-            memset(&fb, 0, sizeof fb);
-            fb.statusword = d->sw;
-            fb.position = 1000;
-            fb.velocity = -10;
-            assert_int_equal(mdyn_cia402_encode_tpdo(m, node, 0, &fb, &t), MDYN_OK);
-            tc_push(tb, &t);
-            assert_int_equal(mdyn_cia402_encode_tpdo(m, node, 1, &fb, &t), MDYN_OK);
-            tc_push(tb, &t);
-        }
+    const uint32_t node = d->node;
+    mdyn_cia402_command c;
+    if ((f->id == 0) && (f->len == 2) && (f->data[0] == MDYN_CANOPEN_NMT_START) && (f->data[1] == node)) {
+        mdyn_can_frame hb;
+        d->started = 1;
+        assert_int_equal(mdyn_canopen_encode_heartbeat(node, MDYN_CANOPEN_HB_OPERATIONAL, &hb), MDYN_OK);
+        test_transport_push(tt, &hb);
+    } else if (mdyn_cia402_decode_rpdo(m, node, f, &c) == MDYN_OK) {
+        assert_true(d->n_cw < (int)(sizeof d->cw / sizeof d->cw[0]));
+        d->cw[d->n_cw++] = c.controlword;
+        d->sw = mdyn_cia402_simulate(d->sw, c.controlword, d->last_cw);
+        d->last_cw = c.controlword;
+    } else if ((f->id == 0x80) && d->started) {
+        mdyn_cia402_feedback fb;
+        mdyn_can_frame t;
+        memset(&fb, 0, sizeof fb);
+        fb.statusword = d->sw;
+        fb.position = 1000;
+        fb.velocity = -10;
+        assert_int_equal(mdyn_cia402_encode_tpdo(m, node, 0, &fb, &t), MDYN_OK);
+        test_transport_push(tt, &t);
+        assert_int_equal(mdyn_cia402_encode_tpdo(m, node, 1, &fb, &t), MDYN_OK);
+        test_transport_push(tt, &t);
     }
 }
 
 static void test_sequence_cia402(void **state)
 {
-    tc_bus tb;
-    mdyn_can_transport tr;
+    test_transport tt;
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
-    drive d = {0x0208, 0x000F, 0}; /* starts in fault */
-    uint16_t cw[64];
-    int n_cw = 0;
-    int seen = 0;
+    drive d;
+    const uint16_t *cw = d.cw;
     int k;
     uint64_t t = 1000;
     (void)state;
-    tc_init(&tb, &tr);
-    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tr), MDYN_OK);
+    memset(&d, 0, sizeof d);
+    d.sw = 0x0208; /* starts in fault */
+    d.last_cw = 0x000F;
+    d.node = 3;
+    test_transport_init(&tt);
+    test_transport_set_peer(&tt, drive_on_send, &d);
+    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_jointbus_enable(&bus, 0, t), MDYN_OK);
     for (k = 0; (k < 20) && (bus.joint[0].mode != MDYN_JOINT_ENABLED); ++k) {
-        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
-        drive_step(&d, &tb, &seen, 3, cw, &n_cw);
-        tb.now = t; /* the bus and the transport share one clock */
+        tt.now = t; /* the bus and the transport share one clock */
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0); /* the drive answers as frames go out */
         assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
         t += 1000;
     }
     assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
-    assert_int_equal(tb.tx[0].id, 0x000); /* NMT start first */
-    assert_int_equal(tb.tx[0].data[0], 0x01);
-    assert_int_equal(tb.tx[0].data[1], 3);
+    assert_int_equal(test_transport_sent(&tt, 0)->id, 0x000); /* NMT start first */
+    assert_int_equal(test_transport_sent(&tt, 0)->data[0], 0x01);
+    assert_int_equal(test_transport_sent(&tt, 0)->data[1], 3);
     /* Controlwords: 0 (no status yet), fault reset 0x80, shutdown, switch on, enable. */
-    assert_int_equal(n_cw, 5);
+    assert_int_equal(d.n_cw, 5);
     assert_int_equal(cw[0], 0x00);
     assert_int_equal(cw[1], 0x80);
     assert_int_equal(cw[2], 0x06);
@@ -808,32 +810,29 @@ static void test_sequence_cia402(void **state)
     assert_int_equal(mdyn_jointbus_is_fresh(&bus, 0, t), 1);
     /* Torque commands now carry "enable operation". */
     assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, 0), MDYN_OK);
-    assert_int_equal(tb.tx[tb.n_tx - 1].data[0], 0x0F);
+    assert_int_equal(test_transport_sent(&tt, tt.n_sent - 1)->data[0], 0x0F);
     /* Disable: shutdown, and the drive reports ready to switch on. */
     assert_int_equal(mdyn_jointbus_disable(&bus, 0, t), MDYN_OK);
     for (k = 0; (k < 5) && (bus.joint[0].mode != MDYN_JOINT_DISABLED); ++k) {
-        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
-        drive_step(&d, &tb, &seen, 3, cw, &n_cw);
-        tb.now = t; /* the bus and the transport share one clock */
+        tt.now = t; /* the bus and the transport share one clock */
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0); /* the drive answers as frames go out */
         assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
         t += 1000;
     }
     assert_int_equal(bus.joint[0].mode, MDYN_JOINT_DISABLED);
-    assert_int_equal(cw[n_cw - 1], 0x06);
+    assert_int_equal(cw[d.n_cw - 1], 0x06);
     assert_int_equal(bus.joint[0].drive_state, MDYN_CIA402_STATE_READY_TO_SWITCH_ON);
     /* Enabled, then the drive faults on its own: the joint goes to fault. */
     assert_int_equal(mdyn_jointbus_enable(&bus, 0, t), MDYN_OK);
     for (k = 0; (k < 10) && (bus.joint[0].mode != MDYN_JOINT_ENABLED); ++k) {
-        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
-        drive_step(&d, &tb, &seen, 3, cw, &n_cw);
-        tb.now = t; /* the bus and the transport share one clock */
+        tt.now = t; /* the bus and the transport share one clock */
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0); /* the drive answers as frames go out */
         assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
         t += 1000;
     }
     assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
     d.sw = 0x0208;
-    assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[]){0}), MDYN_OK);
-    drive_step(&d, &tb, &seen, 3, cw, &n_cw);
+    assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[]){0}), MDYN_OK); /* drive answers */
     d.sw = 0x0208;
     {
         mdyn_can_frame f;
