@@ -182,9 +182,28 @@ static void test_watchdog_and_motor_mode(void **state)
     /* Foreign IDs and silent actuators get no answer. */
     cmd.id = 0x55;
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 0);
-    sim.silent[1] = 1;
+    assert_int_equal(mdyn_simarm_set_silent(&sim, 1, 1), MDYN_OK);
     cmd.id = 2;
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 0);
+    assert_int_equal(mdyn_simarm_set_silent(&sim, 1, 0), MDYN_OK);
+    assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
+    assert_int_equal(mdyn_simarm_set_silent(&sim, 3, 1), MDYN_ERR_BAD_INDEX);
+    assert_int_equal(mdyn_simarm_set_silent(NULL, 0, 1), MDYN_ERR_NULL);
+    /* A pause: time stands still for the arm - its clock, the release and
+     * the last commands move on together, so no watchdog trips and no
+     * physics step integrates the gap. */
+    {
+        const uint64_t t_before = sim.t_us;
+        const uint64_t cmd_before = sim.cmd_us[0];
+        const uint32_t steps = sim.stats.steps;
+        assert_int_equal(mdyn_simarm_pause(&sim, 40000u), MDYN_OK);
+        assert_true(sim.t_us == t_before + 40000u);
+        assert_true(sim.cmd_us[0] == cmd_before + 40000u);
+        assert_int_equal((int)sim.stats.stalls, 1);
+        assert_true(sim.stats.stall_max_us == 40000u);
+        assert_int_equal((int)sim.stats.steps, (int)steps);
+        assert_int_equal(mdyn_simarm_pause(NULL, 1u), MDYN_ERR_NULL);
+    }
 }
 
 int main(void)

@@ -562,6 +562,81 @@ static void test_send_torques(void **state)
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, NULL), MDYN_ERR_NULL);
 }
 
+/* The safe command: pure damping on the MIT joints (kd = damping / g^2 at
+ * the motor, everything else zero), zero torque on the others, SYNC after a
+ * CiA 402 joint; with damping 0 the same frames as zero torques. */
+static void test_send_safe(void **state)
+{
+    rig r;
+    rig zero;
+    const mdyn_real zeros[4] = {0, 0, 0, 0};
+    mdyn_mit_command cmd;
+    int k;
+    (void)state;
+    rig_mixed(&r);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)2.0), MDYN_OK);
+    assert_int_equal(r.tt.n_sent, 4); /* no CiA 402 joint: no SYNC */
+    /* Joint 0: gear 2, so kd 2 / 4 = 0.5 at the motor (kd quantum 5/4095). */
+    assert_int_equal(mdyn_mit_decode_command(&r.cfg[0].mit_range, test_transport_sent(&r.tt, 0), &cmd), MDYN_OK);
+    expect_near((double)cmd.kd, 0.5, 5.0 / 4095.0, "joint 0 kd");
+    expect_near((double)cmd.kp, 0.0, 500.0 / 4095.0, "joint 0 kp");
+    expect_near((double)cmd.t, 0.0, 2.0 * (double)r.cfg[0].mit_range.t_max / 4095.0, "joint 0 t");
+    /* Joint 1: gear 1, kd 2. */
+    assert_int_equal(mdyn_mit_decode_command(&r.cfg[1].mit_range, test_transport_sent(&r.tt, 1), &cmd), MDYN_OK);
+    expect_near((double)cmd.kd, 2.0, 5.0 / 4095.0, "joint 1 kd");
+    /* Joint 2 (ODrive): Set_Input_Torque(0). Joint 3 (Damiao MIT): damping too. */
+    assert_int_equal(test_transport_sent(&r.tt, 2)->id, 0xAEu);
+    for (k = 0; k < 4; ++k) {
+        assert_int_equal(test_transport_sent(&r.tt, 2)->data[k], 0);
+    }
+    assert_int_equal(mdyn_mit_decode_command(&r.cfg[3].mit_range, test_transport_sent(&r.tt, 3), &cmd), MDYN_OK);
+    expect_near((double)cmd.kd, 2.0, 5.0 / 4095.0, "joint 3 kd");
+    assert_int_equal(r.bus.counters.tx_frames, 4);
+    /* Damping 0: exactly the frames of zero torques. */
+    rig_mixed(&zero);
+    assert_int_equal(mdyn_jointbus_send_torques(&zero.bus, zeros), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, 0), MDYN_OK);
+    for (k = 0; k < 4; ++k) {
+        const mdyn_can_frame *want = test_transport_sent(&zero.tt, k);
+        tc_expect_frame(test_transport_sent(&r.tt, 4 + k), want->id, want->flags, want->len, want->data, "damping 0");
+    }
+    /* Refused: nothing sent. */
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)-1.0), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)NAN), MDYN_ERR_BAD_ARG);
+    assert_int_equal(r.tt.n_sent, 8);
+    assert_int_equal(mdyn_jointbus_send_safe(NULL, 0), MDYN_ERR_NULL);
+    /* A failed send is counted and returned; the others still go out. */
+    test_transport_fail_send(&r.tt, 1, MDYN_ERR_CAN_TX_FULL);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, 1), MDYN_ERR_CAN_TX_FULL);
+    assert_int_equal(r.tt.n_sent, 11);
+    assert_int_equal(r.bus.counters.tx_failures, 1);
+    /* The clock: the transport's, or the fallback without one. */
+    r.tt.now = 12345u;
+    assert_int_equal(mdyn_jointbus_now_us(&r.bus, 7u), 12345u);
+    assert_int_equal(mdyn_jointbus_now_us(NULL, 7u), 7u);
+}
+
+/* CiA 402 with the safe command: zero torque, then SYNC. */
+static void test_send_safe_cia402(void **state)
+{
+    test_transport tt;
+    mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
+    mdyn_jointbus bus;
+    (void)state;
+    c.rated_torque = 2;
+    test_transport_init(&tt);
+    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&bus, (mdyn_real)1.0), MDYN_OK);
+    assert_int_equal(tt.n_sent, 2);
+    assert_int_equal(test_transport_sent(&tt, 0)->id, 0x203u);
+    assert_int_equal(test_transport_sent(&tt, 0)->data[2], 0); /* torque 0 */
+    assert_int_equal(test_transport_sent(&tt, 0)->data[3], 0);
+    assert_int_equal(test_transport_sent(&tt, 1)->id, 0x080u);
+    /* Without a transport nothing can go out: an error, not silence. */
+    assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, NULL), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&bus, 0), MDYN_ERR_NULL);
+}
+
 /* CiA 402: rated 2 Nm, tau 0.5 Nm -> 0.5 / 0.002 = 250 per mille = 0x00FA;
  * before enable the controlword is 0 (disable voltage). RPDO1 0x203:
  * cw 00 00 | torque FA 00 | mode 0A, then SYNC (0x080, DLC 0). */
@@ -855,6 +930,7 @@ int main(void)
         cmocka_unit_test(test_counters),         cmocka_unit_test(test_poll),
         cmocka_unit_test(test_staleness),        cmocka_unit_test(test_cia402_heartbeat),
         cmocka_unit_test(test_send_torques),     cmocka_unit_test(test_send_cia402),
+        cmocka_unit_test(test_send_safe),        cmocka_unit_test(test_send_safe_cia402),
         cmocka_unit_test(test_set_zero_request), cmocka_unit_test(test_sequence_mit),
         cmocka_unit_test(test_sequence_odrive),  cmocka_unit_test(test_sequence_cia402),
     };
