@@ -10,9 +10,9 @@
 
 /*
  * The built-in ranges (P rad, V rad/s, T Nm, KP, KD).
- * Source: ../shared/docs/can-facts.md section 1 (from the MIT mini-cheetah
- * firmware defaults and the T-Motor/CubeMars and Damiao manuals); P, KP and
- * KD agree with public host drivers of these motors (e.g.
+ * Sources: the MIT mini-cheetah motor controller firmware's defaults, the
+ * T-Motor/CubeMars AK-series and Damiao DM-J4310 manuals; P, KP and KD
+ * agree with public host drivers of these motors (e.g.
  * github.com/Hayabusa6863/T-motor_controller motor_config.h).
  * - mit-original: firmware defaults P +-12.5, V +-65, KP 0..500, KD 0..5. T is
  *   I_MAX * KT * GR of the build; +-18 Nm is the value public host drivers of

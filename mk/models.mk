@@ -1,4 +1,4 @@
-# mk/models.mk - robot models and the URDF generator (issue 4).
+# mk/models.mk - robot models and the URDF generator.
 #
 # tests/check_urdf2mdyn.sh compiles the output of tools/urdf2mdyn with the
 # compiler and flags of the build variant under test; it reads them from
