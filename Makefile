@@ -88,13 +88,15 @@ LDFLAGS     += -m32
 endif
 
 # Flags stamp: every object depends on it, and it is rewritten only when the
-# compiler or a flag changed, so a changed flag rebuilds everything.
+# compiler or a flag changed, so a changed flag rebuilds everything. It is
+# compared and written by its own rule (run only when something is built),
+# so that `make print-VAR` or a refused `make install` never touch it.
 FLAGS_STAMP := $(BUILD)/flags.stamp
 FLAGS_NOW   := $(CC) $(CPPFLAGS_ALL) $(CFLAGS_ALL) | $(LDFLAGS) | $(LDLIBS_ALL)
-ifneq ($(file <$(FLAGS_STAMP)),$(FLAGS_NOW))
-$(shell mkdir -p $(BUILD))
-$(file >$(FLAGS_STAMP),$(FLAGS_NOW))
-endif
+flags_differ = $(subst x$(1),,x$(2))$(subst x$(2),,x$(1))
+.PHONY: FORCE
+$(FLAGS_STAMP): FORCE
+	@:$(if $(call flags_differ,$(file <$@),$(FLAGS_NOW)),$(shell mkdir -p $(@D))$(file >$@,$(FLAGS_NOW)))
 
 # ---- layers: sources, include paths, archives -----------------------------
 CORE_SRCS     := $(wildcard src/*.c src/models/*.c)

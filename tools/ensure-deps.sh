@@ -13,6 +13,8 @@ for purpose in "$@"; do
     test)
         have_header cmocka.h || need="$need libcmocka-dev"
         command -v pkg-config >/dev/null 2>&1 || need="$need pkg-config"
+        # tests/build/check_install.sh builds against the installed CMake package
+        command -v cmake >/dev/null 2>&1 || need="$need cmake"
         ;;
     clang)
         command -v clang >/dev/null 2>&1 || need="$need clang"

@@ -17,11 +17,11 @@
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_VERSION_MAJOR 0
 /* cppcheck-suppress misra-c2012-2.5 */
-#define MDYN_VERSION_MINOR 1
+#define MDYN_VERSION_MINOR 2
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_VERSION_PATCH 0
 /* cppcheck-suppress misra-c2012-2.5 */
-#define MDYN_VERSION_STRING "0.1.0"
+#define MDYN_VERSION_STRING "0.2.0"
 
 #include "mdyn_config.h"
 #include "mdyn_scalar.h"
