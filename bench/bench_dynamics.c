@@ -186,5 +186,9 @@ int main(void)
         bench_model("8-DOF branched tree");
     }
     printf("(sink %g)\n", (double)sink * 0.0);
+    printf("sizes at MDYN_MAX_DOF %d: mdyn_model %u B, mdyn_data %u B, mdyn_mass_data %u B, mdyn_fd_data %u B, "
+           "mdyn_coriolis_data %u B\n",
+           MDYN_MAX_DOF, (unsigned)sizeof(mdyn_model), (unsigned)sizeof(mdyn_data), (unsigned)sizeof(mdyn_mass_data),
+           (unsigned)sizeof(mdyn_fd_data), (unsigned)sizeof(mdyn_coriolis_data));
     return 0;
 }

@@ -134,59 +134,17 @@ run pkg-config --exists --print-errors mdyn-programs
 version=$(pkg-config --modversion mdyn)
 
 # ---- (a) the README's sample through pkg-config mdyn -----------------------
-cat > "$work/app.c" <<'EOF'
-/* Gravity torques of a bundled arm, as the README's sample computes them. */
-#include <stdio.h>
-
-#include <mdyn/mdyn.h>
-
-static mdyn_model arm;
-static mdyn_data work;
-
-int main(void)
-{
-    mdyn_real q[MDYN_MAX_DOF] = {0};
-    mdyn_real tau[MDYN_MAX_DOF] = {0};
-    mdyn_real largest = 0;
-    int i;
-    int rc;
-
-#if MDYN_MAX_DOF >= 7
-    rc = mdyn_model_panda(&arm);
-    q[1] = (mdyn_real)-0.785; /* a Panda pose that loads the shoulder and elbow */
-    q[3] = (mdyn_real)-2.356;
-#elif MDYN_MAX_DOF >= 3
-    rc = mdyn_model_mit_arm3(&arm);
-#else
-    rc = mdyn_model_lecture_point_mass(&arm);
-    q[0] = (mdyn_real)1.5707963;
-#endif
-    if (rc != MDYN_OK) {
-        fprintf(stderr, "building the model: %s\n", mdyn_strerror(rc));
-        return 1;
-    }
-    rc = mdyn_gravity(&arm, &work, q, tau);
-    if (rc != MDYN_OK) {
-        fprintf(stderr, "mdyn_gravity: %s\n", mdyn_strerror(rc));
-        return 1;
-    }
-    printf("mdyn %s, %d joints, gravity torques (N m):", MDYN_VERSION_STRING, arm.n);
-    for (i = 0; i < arm.n; ++i) {
-        printf(" %.4f", (double)tau[i]);
-        if (tau[i] > largest || -tau[i] > largest) {
-            largest = tau[i] > 0 ? tau[i] : -tau[i];
-        }
-    }
-    printf("\n");
-    return largest > (mdyn_real)0.1 ? 0 : 1;
-}
-EOF
+# The sample is the README's own: the code block after its "sample: app.c"
+# marker, so that the README cannot drift from what links.
+awk '/<!-- sample: app.c/ { found = 1; next }
+     found && /^```c/ { inside = 1; next }
+     inside && /^```/ { exit }
+     inside { print }' README.md > "$work/app.c"
+[ -s "$work/app.c" ] || fail "README.md has no code block after a '<!-- sample: app.c' marker"
 run_sh "$cc app.c \$(pkg-config --cflags --libs mdyn) -o app"
 run_sh ./app
-case $out in
-"mdyn $version, "*) ;;
-*) fail "./app: expected 'mdyn $version, ...' (pkg-config --modversion mdyn), got: $out" ;;
-esac
+[ "$out" = "tau = (-9.3195, -1.4715) N m" ] ||
+    fail "./app (the README's sample): expected 'tau = (-9.3195, -1.4715) N m' as the README says, got: $out"
 
 # ---- (b) the joint bus through pkg-config mdyn-can -------------------------
 cat > "$work/bus.c" <<'EOF'
