@@ -8,10 +8,13 @@
  *
  * libm: the library needs libm only for sin and cos (sinf and cosf in the
  * float build), and calls them only for angles beyond 1e6 rad (see
- * mdyn_sincos). It never calls sqrt, exp, pow or any other libm function;
- * division appears
- * only through mdyn_recip, outside the per-joint hot loops except once per
- * joint in forward dynamics (the articulated inertia pivot).
+ * mdyn_sincos). It never calls sqrt, exp, pow or any other libm function.
+ * In the core, real division appears only through mdyn_recip, outside the
+ * per-joint hot loops except once per joint in forward dynamics (the
+ * articulated inertia pivot). The CAN layer still divides reals directly
+ * in seven places (the unit conversions of can_joint.c and the MIT
+ * quantisation of can_mit.c); they move behind the scalar layer with the
+ * fixed-point build.
  */
 #ifndef MDYN_SCALAR_H
 #define MDYN_SCALAR_H
@@ -56,7 +59,7 @@ static inline mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b) { ret
 /* a / 2, exact (a shift in fixed point) */
 static inline mdyn_real mdyn_half(mdyn_real a) { return a * MDYN_REAL_C(0.5); }
 static inline mdyn_real mdyn_abs(mdyn_real a) { return (a < MDYN_REAL_C(0.0)) ? -a : a; }
-/* 1 / a; the caller guarantees a != 0. The only division of the library. */
+/* 1 / a; the caller guarantees a != 0. The core's only real division. */
 static inline mdyn_real mdyn_recip(mdyn_real a) { return MDYN_REAL_C(1.0) / a; }
 /* True for every value except NaN and +-infinity. */
 static inline int mdyn_isfinite(mdyn_real a) { return isfinite(a) ? 1 : 0; }
