@@ -1,6 +1,6 @@
 # mk/models.mk - robot models and the URDF generator.
 #
-# tests/check_urdf2mdyn.sh compiles the output of tools/urdf2mdyn with the
+# tests/integration/check_urdf2mdyn.sh compiles the output of tools/urdf2mdyn with the
 # compiler and flags of the build variant under test; it reads them from
 # $(BUILD)/urdf2mdyn.flags, rewritten on every `make test-build`.
 #

@@ -2,7 +2,7 @@
 #   make test-vcan   the tests/vcan programs against a real kernel CAN stack:
 #                    natively where vcan0 exists or can be created, else in a
 #                    qemu VM (tools/vcan-vm.sh); `make test` runs the same
-#                    through tests/check_vcan.sh.
+#                    through tests/vcan/check_vcan.sh.
 #   make fuzz-host   a short libFuzzer run (clang) of the candump-log and
 #                    bus-configuration parsers over tests/fuzz/ (FUZZ_SECONDS each).
 .PHONY: test-vcan fuzz-host

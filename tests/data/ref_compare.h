@@ -1,7 +1,7 @@
 /*
  * ref_compare.h - compares an mdyn model with Pinocchio reference data
- * (ref_types.h). Header-only, shared by tests/test_reference.c and the
- * programs that tests/check_urdf2mdyn.sh builds from freshly generated
+ * (ref_types.h). Header-only, shared by tests/unit/test_reference.c and the
+ * programs that tests/integration/check_urdf2mdyn.sh builds from freshly generated
  * models.
  *
  * Error measure, per state and quantity: norm-wise relative,

@@ -1,5 +1,5 @@
 /*
- * check_driver.c - built by tests/check_urdf2mdyn.sh against a model that
+ * check_driver.c - built by tests/integration/check_urdf2mdyn.sh against a model that
  * tools/urdf2mdyn just generated: includes the generated header
  * (MODEL_HEADER), builds the model with MODEL_FN, checks it and compares
  * it with the committed Pinocchio reference REF (in REF_HEADER). Exit 0 if
