@@ -96,12 +96,13 @@ static void test_accepted(void **state)
     assert_true(v.rate == 500.0 && v.gain == 0.5 && v.id == 7.0);
     assert_int_equal(v.have_rate, 1);
     assert_int_equal(v.n_g, 3);
-    assert_true(v.g[1] == -4.9 && v.g[2] == -8.5);
+    /* (double) casts: exact comparisons free of x87 excess precision */
+    assert_true(v.g[1] == (double)-4.9 && v.g[2] == (double)-8.5);
     assert_int_equal(v.n_q0, 2);
     assert_string_equal(v.iface, "vcan0");
     assert_int_equal(v.flag, 1);
     assert_int_equal(v.payload.link, 6);
-    assert_true(v.payload.mass == 0.3 && v.payload.com[2] == 0.05);
+    assert_true(v.payload.mass == (double)0.3 && v.payload.com[2] == (double)0.05);
     /* Options not given keep their defaults. */
     reset();
     assert_int_equal(parse("--flag", NULL), 0);
