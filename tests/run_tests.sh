@@ -2,17 +2,18 @@
 # Runs every test suite of one build variant and counts what each did.
 #
 # Suites: the CMocka programs of BUILD/tests/unit and BUILD/tests/integration,
-# then the scripts tests/build/check_*.sh, tests/integration/check_*.sh and
-# tests/vcan/check_vcan.sh. A suite passes (exit 0), fails (any other exit),
+# then the scripts tests/build/check_*.sh, tests/integration/check_*.sh,
+# tests/vcan/check_vcan.sh and tests/firmware/check_firmware.sh. A suite passes (exit 0), fails (any other exit),
 # or is SKIPPED: it exits 77 after printing "SKIPPED: reason" (the automake
 # convention). A skipped suite is never counted as passed. CMocka test cases
 # that called skip() are counted too, from the programs' own reports.
 #
 # Strict mode (MDYN_STRICT_SKIP=1, and always under CI=true): a skip fails
-# the run unless the suite may skip in this build variant. The only such case
-# is check_demo in sanitizer, coverage and 32-bit builds, whose real-time
-# scenarios they are too slow for (their code is tested in memory by
-# test_simarm and test_gravcomp).
+# the run unless the suite may skip in this build variant: check_demo in
+# sanitizer, coverage and 32-bit builds, whose real-time scenarios they are
+# too slow for (their code is tested in memory by test_simarm and
+# test_gravcomp), and check_firmware outside the default build (the Arm
+# images do not depend on the host variant).
 #
 # Closing lines:  "test cases: N passed, N failed, N skipped"
 #                 "suites: N passed, N failed, N skipped"
@@ -32,6 +33,9 @@ may_skip=""
 case "$build" in
 *-san*|*-cov*|*-m32*) may_skip="check_demo" ;;
 esac
+# The firmware images are the same whatever the host variant: they run in
+# the default build only.
+[ "$build" = build ] || may_skip="$may_skip check_firmware"
 
 passed=0
 failed=0
@@ -100,7 +104,7 @@ for src in tests/unit/test_*.c tests/integration/test_*.c; do
     run "$t" $wrap "$t"
 done
 if [ -z "$wrap" ]; then
-    for s in tests/build/check_*.sh tests/integration/check_*.sh tests/vcan/check_vcan.sh; do
+    for s in tests/build/check_*.sh tests/integration/check_*.sh tests/vcan/check_vcan.sh tests/firmware/check_firmware.sh; do
         [ -f "$s" ] || continue
         run "$s" sh "$s" "$build" "$scalar"
     done

@@ -4,7 +4,7 @@
 # Installs with apt-get when run as root (or with passwordless sudo);
 # otherwise prints the command to run and fails.
 # Usage: tools/ensure-deps.sh PURPOSE...   (test, clang, coverage, lint,
-#        valgrind, m32, cortex-m)
+#        valgrind, m32, cortex-m, firmware)
 set -eu
 need=""
 have_header() { [ -f "/usr/include/$1" ] || [ -f "/usr/local/include/$1" ]; }
@@ -35,6 +35,9 @@ for purpose in "$@"; do
         ;;
     cortex-m)
         command -v arm-none-eabi-gcc >/dev/null 2>&1 || need="$need gcc-arm-none-eabi libnewlib-arm-none-eabi"
+        ;;
+    firmware)
+        command -v qemu-system-arm >/dev/null 2>&1 || need="$need qemu-system-arm"
         ;;
     *) echo "ensure-deps: unknown purpose '$purpose'" >&2; exit 2 ;;
     esac

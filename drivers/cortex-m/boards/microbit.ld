@@ -1,0 +1,10 @@
+/* microbit.ld - BBC micro:bit v1 (nRF51822, Cortex-M0): 256 KiB flash at 0,
+ * 16 KiB RAM at 0x20000000 - the size class of the smallest joint
+ * controllers. */
+MEMORY
+{
+    FLASH (rx) : ORIGIN = 0x00000000, LENGTH = 256K
+    RAM (rwx)  : ORIGIN = 0x20000000, LENGTH = 16K
+}
+STACK_SIZE = 4K;
+INCLUDE sections.ld

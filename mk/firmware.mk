@@ -1,0 +1,95 @@
+# mk/firmware.mk - bare-metal Cortex-M images of the portable layers, run
+# under qemu-system-arm.
+#
+#   make firmware        links the images into build/firmware/<target>/
+#   make test-firmware   runs each under qemu (-icount shift=0, semihosting);
+#                        fails on any FAIL, fault or timeout
+#
+# Targets (qemu machine, core, number type): m0-float (microbit, Cortex-M0,
+# soft float), m3-float (mps2-an385, Cortex-M3, soft float), m4f-float
+# (mps2-an386, Cortex-M4 with single-precision FPU), m7-float and m7-double
+# (mps2-an500, Cortex-M7 with double-precision FPU). Each image links the
+# library sources compiled for its core (-Os, gc-sections), the startup code
+# of drivers/cortex-m/ and a test program of tests/firmware/; the reference
+# data come from a host program built in double (gen_fw_reference.c).
+.PHONY: firmware firmware-images test-firmware
+
+FW_DIR     := build/firmware
+FW_CC      ?= arm-none-eabi-gcc
+FW_SIZE    ?= arm-none-eabi-size
+FW_QEMU    ?= qemu-system-arm
+FW_TIMEOUT ?= 300
+FW_TARGETS := m0-float m3-float m4f-float m7-float m7-double
+
+fw_machine_m0  := microbit
+fw_machine_m3  := mps2-an385
+fw_machine_m4f := mps2-an386
+fw_machine_m7  := mps2-an500
+fw_cpu_m0  := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft
+fw_cpu_m3  := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
+fw_cpu_m4f := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
+fw_cpu_m7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+# The 16 KiB part is built the way its firmware would be: sized for the
+# 7-joint arm it drives, with a 6.4 ms latency histogram (the defaults are
+# 8 joints, 16 bus joints, 20 ms).
+fw_size_m0 := -DMDYN_MAX_DOF=7 -DMDYN_JOINTBUS_MAX_JOINTS=7 -DMDYN_GRAVCOMP_HIST_BINS=64
+fw_ld_m0   := microbit.ld
+fw_ld_m3   := mps2.ld
+fw_ld_m4f  := mps2.ld
+fw_ld_m7   := mps2.ld
+
+FW_LIB_SRCS  := $(CORE_SRCS) $(CAN_SRCS) $(CONTROL_SRCS) $(SIM_SRCS)
+FW_BSP_SRCS  := drivers/cortex-m/cortexm.c
+FW_INC       := $(INC_CONTROL) -Isim/include -Idrivers/cortex-m/include
+# Size-optimised, as firmware is built; each function in its own section so
+# that the linker drops what an image does not call.
+FW_CFLAGS    := $(WARN) -Os -g -ffunction-sections -fdata-sections
+FW_LDFLAGS   := -nostartfiles -Wl,--gc-sections -Ldrivers/cortex-m/boards --specs=nano.specs
+FW_LDLIBS    := -lm -lc -lgcc
+
+# The reference data, from the host in double.
+FW_REF := $(FW_DIR)/fw_reference.h
+$(FW_DIR)/gen_fw_reference: tests/firmware/gen_fw_reference.c $(CORE_SRCS) $(wildcard include/mdyn/*.h src/*.h src/models/*.h)
+	@mkdir -p $(@D)
+	@$(if $(Q),echo "  CCLD    $@",true)
+	$(Q)$(CC) -std=c99 -O1 -Iinclude -DMDYN_SCALAR=double $< $(CORE_SRCS) -lm -o $@
+$(FW_REF): $(FW_DIR)/gen_fw_reference
+	$(Q)$< > $@.tmp && mv $@.tmp $@
+
+# fw_image TARGET (e.g. m4f-float): the rules of one target's images.
+define fw_image
+fw_core_$(1)   := $(firstword $(subst -, ,$(1)))
+fw_scalar_$(1) := $(lastword $(subst -, ,$(1)))
+fw_flags_$(1)  := $$(fw_cpu_$$(fw_core_$(1))) $$(fw_size_$$(fw_core_$(1))) -DMDYN_SCALAR=$$(fw_scalar_$(1)) -DFW_CPU='"$(1)"'
+fw_objs_$(1)   := $$(patsubst %.c,$(FW_DIR)/$(1)/obj/%.o,$(FW_LIB_SRCS) $(FW_BSP_SRCS))
+
+$(FW_DIR)/$(1)/obj/%.o: %.c mk/firmware.mk
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  ARMCC   $$<",true)
+	$$(Q)$(FW_CC) $$(fw_flags_$(1)) $(FW_INC) $(FW_CFLAGS) -MMD -MP -c $$< -o $$@
+
+$(FW_DIR)/$(1)/fw_dynamics.elf: tests/firmware/fw_dynamics.c $(FW_REF) $$(fw_objs_$(1))
+	@$$(if $$(Q),echo "  ARMLD   $$@",true)
+	$$(Q)$(FW_CC) $$(fw_flags_$(1)) $(FW_INC) -I$(FW_DIR) $(FW_CFLAGS) $$< $$(fw_objs_$(1)) \
+	  $(FW_LDFLAGS) -T $$(fw_ld_$$(fw_core_$(1))) $(FW_LDLIBS) -Wl,-Map,$$@.map -o $$@
+
+$(FW_DIR)/$(1)/gravcomp_mcu.elf: examples/firmware/gravcomp_mcu.c $$(fw_objs_$(1))
+	@$$(if $$(Q),echo "  ARMLD   $$@",true)
+	$$(Q)$(FW_CC) $$(fw_flags_$(1)) $(FW_INC) $(FW_CFLAGS) $$< $$(fw_objs_$(1)) \
+	  $(FW_LDFLAGS) -T $$(fw_ld_$$(fw_core_$(1))) $(FW_LDLIBS) -Wl,-Map,$$@.map -o $$@
+
+FW_ELFS += $(FW_DIR)/$(1)/fw_dynamics.elf $(FW_DIR)/$(1)/gravcomp_mcu.elf
+endef
+$(foreach t,$(FW_TARGETS),$(eval $(call fw_image,$(t))))
+
+# The Arm toolchain and qemu-system-arm are installed first where missing.
+firmware:
+	@sh tools/ensure-deps.sh cortex-m firmware
+	@$(MAKE) --no-print-directory firmware-images
+firmware-images: $(FW_ELFS)
+
+test-firmware: firmware
+	@sh tests/firmware/run-firmware.sh $(FW_DIR) "$(FW_QEMU)" $(FW_TIMEOUT) \
+	  $(foreach t,$(FW_TARGETS),$(t):$(fw_machine_$(firstword $(subst -, ,$(t)))))
+
+-include $(shell find $(FW_DIR) -name '*.d' 2>/dev/null)
