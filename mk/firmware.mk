@@ -41,11 +41,15 @@ fw_ld_m7   := mps2.ld
 FW_LIB_SRCS  := $(CORE_SRCS) $(CAN_SRCS) $(CONTROL_SRCS) $(SIM_SRCS)
 FW_BSP_SRCS  := drivers/cortex-m/cortexm.c
 FW_INC       := $(INC_CONTROL) -Isim/include -Idrivers/cortex-m/include
+# Firmware links no libm: mdyn_sincos gives NaN beyond 1e3 rad (float) or
+# 1e6 rad (double), which the algorithms report as an error, instead of
+# falling back on newlib's sinf/cosf (4,300 B of text on the M4F image).
+FW_DEFS      := -DMDYN_SINCOS_LIBM=0
 # Size-optimised, as firmware is built; each function in its own section so
 # that the linker drops what an image does not call.
 FW_CFLAGS    := $(WARN) -Os -g -ffunction-sections -fdata-sections
 FW_LDFLAGS   := -nostartfiles -Wl,--gc-sections -Ldrivers/cortex-m/boards --specs=nano.specs
-FW_LDLIBS    := -lm -lc -lgcc
+FW_LDLIBS    := -lc -lgcc
 
 # The reference data, from the host in double.
 FW_REF := $(FW_DIR)/fw_reference.h
@@ -60,10 +64,11 @@ $(FW_REF): $(FW_DIR)/gen_fw_reference
 define fw_image
 fw_core_$(1)   := $(firstword $(subst -, ,$(1)))
 fw_scalar_$(1) := $(lastword $(subst -, ,$(1)))
-fw_flags_$(1)  := $$(fw_cpu_$$(fw_core_$(1))) $$(fw_size_$$(fw_core_$(1))) -DMDYN_SCALAR=$$(fw_scalar_$(1)) -DFW_CPU='"$(1)"'
+fw_flags_$(1)  := $$(fw_cpu_$$(fw_core_$(1))) $$(fw_size_$$(fw_core_$(1))) -DMDYN_SCALAR=$$(fw_scalar_$(1)) \
+                  $(FW_DEFS) -DFW_CPU='"$(1)"'
 fw_objs_$(1)   := $$(patsubst %.c,$(FW_DIR)/$(1)/obj/%.o,$(FW_LIB_SRCS) $(FW_BSP_SRCS))
 
-$(FW_DIR)/$(1)/obj/%.o: %.c mk/firmware.mk
+$(FW_DIR)/$(1)/obj/%.o: %.c mk/firmware.mk $(FLAGS_STAMP)
 	@mkdir -p $$(@D)
 	@$$(if $$(Q),echo "  ARMCC   $$<",true)
 	$$(Q)$(FW_CC) $$(fw_flags_$(1)) $(FW_INC) $(FW_CFLAGS) -MMD -MP -c $$< -o $$@

@@ -35,7 +35,10 @@ void mdyn_sincos(mdyn_real angle, mdyn_real *s, mdyn_real *c)
     mdyn_real kr;
     long k;
     if (!(mdyn_abs(angle) <= REDUCE_MAX)) {
-#if MDYN_SCALAR_IS_DOUBLE
+#if !MDYN_SINCOS_LIBM
+        *s = (mdyn_real)NAN;
+        *c = (mdyn_real)NAN;
+#elif MDYN_SCALAR_IS_DOUBLE
         *s = sin(angle);
         *c = cos(angle);
 #else

@@ -22,6 +22,12 @@
 #include <math.h>
 #include "mdyn_config.h"
 
+/* MDYN_SINCOS_LIBM: 1 (default) lets mdyn_sincos fall back on libm beyond its
+ * reduction range; 0 gives NaN there instead and links no libm at all. */
+#ifndef MDYN_SINCOS_LIBM
+#define MDYN_SINCOS_LIBM 1
+#endif
+
 /* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
 #define mdyn_sincos MDYN_CORE_API(mdyn_sincos)
 
@@ -69,8 +75,12 @@ static inline int mdyn_isfinite(mdyn_real a) { return isfinite(a) ? 1 : 0; }
  * the library, called once per revolute joint per algorithm call. Its own
  * implementation (src/sincos.c): Cody-Waite reduction by pi/2 and Taylor
  * polynomials on [-pi/4, pi/4], within 2 ulp of the exact values for
- * |angle| <= 1e6 rad (tested against libm). Larger angles, NaN and infinity
- * go to libm's sin/cos (sinf/cosf), the library's only libm calls.
+ * |angle| <= 1e6 rad (1e3 rad in the float build; tested against libm).
+ * Larger angles, NaN and infinity go to libm's sin/cos (sinf/cosf), the
+ * library's only libm calls - or, built with MDYN_SINCOS_LIBM 0 (firmware
+ * that should not link libm: 4.3 KB of newlib on a Cortex-M4F), give NaN,
+ * so that every algorithm reports MDYN_ERR_NONFINITE_RESULT for a joint
+ * angle beyond the range. No joint reaches 1e3 rad.
  * void: cannot fail; s and c must not be NULL.
  */
 void mdyn_sincos(mdyn_real angle, mdyn_real *s, mdyn_real *c);
