@@ -174,7 +174,7 @@ programs: $(PROGRAM_BINS)
 
 # Host packages (CMocka; clang or the Arm toolchain when asked for), installed
 # on a fresh Debian machine by tools/ensure-deps.sh.
-DEPS_FOR := test $(if $(findstring clang,$(CC_NAME)),clang,)
+DEPS_FOR := test $(if $(findstring clang,$(CC_NAME)),clang,) $(if $(filter 1,$(M32)),m32,)
 deps:
 	@sh tools/ensure-deps.sh $(DEPS_FOR)
 

@@ -5,7 +5,8 @@
  * URDF and DH models (coordinate joint axes, rotated placements): a 6-DOF
  * serial chain, a 7-DOF serial chain, a 6-DOF chain with general (skewed)
  * axes, and an 8-DOF branched tree (a torso with two 3-joint arms and a
- * wrist). Bundled real arms replace the synthetic ones once they exist.
+ * wrist). The comparison on the bundled real arms, side by side with
+ * Pinocchio and KDL, is a benchmark of its own still to come.
  * Each figure is the best of 7 runs of a batch sized to ~20 ms, over 64
  * pseudo-random states, so it is a throughput figure with warm caches.
  */

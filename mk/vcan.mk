@@ -24,8 +24,10 @@ $(FUZZ_DIR)/fuzz_%: tests/fuzz/fuzz_%.c $(FUZZ_LIBSRC)
 	@$(if $(Q),echo "  FUZZ    $@",true)
 	$(Q)$(FUZZ_CC) $(FUZZ_FLAGS) $< $(FUZZ_LIBSRC) -lm -o $@
 
-fuzz-host: $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
+# clang (libFuzzer) is installed first where missing, then the targets built.
+fuzz-host:
 	@sh tools/ensure-deps.sh clang
+	@$(MAKE) --no-print-directory $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 	@for t in $(FUZZ_TARGETS); do \
 	  mkdir -p $(FUZZ_DIR)/corpus-$$t; \
 	  cp tests/fuzz/$${t}_* $(FUZZ_DIR)/corpus-$$t/ 2>/dev/null; \

@@ -32,6 +32,8 @@ for purpose in "$@"; do
         ;;
     m32)
         [ -f /usr/lib/gcc/x86_64-linux-gnu/12/32/libgcc.a ] || [ -d /usr/lib32 ] && [ -f /usr/include/x86_64-linux-gnu/gnu/stubs-32.h ] || need="$need gcc-multilib"
+        # CMocka for the i386 ABI (Debian's multiarch package)
+        [ -f /usr/lib/i386-linux-gnu/libcmocka.so ] || { need="$need libcmocka-dev:i386"; need_i386=1; }
         ;;
     cortex-m)
         command -v arm-none-eabi-gcc >/dev/null 2>&1 || need="$need gcc-arm-none-eabi libnewlib-arm-none-eabi"
@@ -54,6 +56,9 @@ if ! command -v apt-get >/dev/null 2>&1; then
     exit 1
 fi
 export DEBIAN_FRONTEND=noninteractive
+if [ "${need_i386:-0}" = 1 ] && ! dpkg --print-foreign-architectures | grep -qx i386; then
+    $sudo dpkg --add-architecture i386 || { echo "ensure-deps: dpkg --add-architecture i386 failed" >&2; exit 1; }
+fi
 $sudo apt-get update -q >/dev/null || { echo "ensure-deps: apt-get update failed" >&2; exit 1; }
 # shellcheck disable=SC2086
 $sudo apt-get install -y -q $need >/dev/null || { echo "ensure-deps: apt-get install$need failed" >&2; exit 1; }

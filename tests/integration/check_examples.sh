@@ -9,10 +9,19 @@ fail=0
 for p in lecture_2link gravcomp_loop; do
     [ -x "$build/examples/$p" ] || { echo "check_examples: FAIL: $build/examples/$p is missing (make test-build)"; exit 1; }
 done
+# lecture_2link prints each computed figure next to the lecture's; the
+# computed ones must be the lecture's worked example values.
 if ! out=$("$build/examples/lecture_2link" 2>&1); then
     echo "check_examples: FAIL: lecture_2link exited non-zero:"; echo "$out"; fail=1
 else
-    echo "check_examples: lecture_2link ran ($(echo "$out" | wc -l) lines)"
+    for want in "(  29.400,    9.800)" "( -19.600,   49.000)" "(  79.400,   34.800)" "(  19.600,    0.000)" \
+        "(  15.600,    0.000)" "[[5.000, 2.000], [2.000, 1.000]]"; do
+        case $out in
+        *"$want"*) ;;
+        *) echo "check_examples: FAIL: lecture_2link does not print $want:"; echo "$out"; fail=1 ;;
+        esac
+    done
+    [ "$fail" -ne 0 ] || echo "check_examples: lecture_2link prints the lecture's M, G, qdd and tau"
 fi
 # moved OUTPUT: the "moved at most X rad" figure of gravcomp_loop.
 moved() { echo "$1" | sed -n 's/.*moved at most \([^ ]*\) rad.*/\1/p'; }
