@@ -14,6 +14,8 @@ done
 if ! out=$("$build/examples/lecture_2link" 2>&1); then
     echo "check_examples: FAIL: lecture_2link exited non-zero:"; echo "$out"; fail=1
 else
+    # A float build may print a tiny negative value as -0.000.
+    out=$(printf '%s\n' "$out" | sed 's/-0\.000/ 0.000/g')
     for want in "(  29.400,    9.800)" "( -19.600,   49.000)" "(  79.400,   34.800)" "(  19.600,    0.000)" \
         "(  15.600,    0.000)" "[[5.000, 2.000], [2.000, 1.000]]"; do
         case $out in
