@@ -146,21 +146,8 @@ static void sleep_until(uint64_t t_us)
 /* The model, with the command line's gravity and checks against it. */
 static int load_model(app *a, const options *o)
 {
-    if (mdyn_options_load_model(PROG, o->robot, o->model_file, &a->model) != 0) return -1;
-    if (o->have_gravity) {
-        const mdyn_real g[3] = {(mdyn_real)o->gravity[0], (mdyn_real)o->gravity[1], (mdyn_real)o->gravity[2]};
-        const int rc = mdyn_model_set_gravity(&a->model, g);
-        if (rc != MDYN_OK) {
-            fprintf(stderr, PROG ": --gravity: %s\n", mdyn_strerror(rc));
-            return -1;
-        }
-    }
-    if (o->payload.link >= a->model.n) {
-        fprintf(stderr, PROG ": --payload link %d: the arm has %d joints (0..%d)\n", o->payload.link, a->model.n,
-                a->model.n - 1);
-        return -1;
-    }
-    return 0;
+    return mdyn_options_load_model(PROG, o->robot, o->model_file, o->have_gravity ? o->gravity : NULL,
+                                   o->payload.link, &a->model);
 }
 
 /* Joint configurations without a file: MIT motors on consecutive IDs. */

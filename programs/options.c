@@ -214,7 +214,8 @@ int mdyn_options_list_robots(FILE *out)
     return 0;
 }
 
-int mdyn_options_load_model(const char *prog, const char *robot, const char *model_file, mdyn_model *m)
+int mdyn_options_load_model(const char *prog, const char *robot, const char *model_file, const double *gravity,
+                            int payload_link, mdyn_model *m)
 {
     char err[512];
     int rc;
@@ -224,11 +225,24 @@ int mdyn_options_load_model(const char *prog, const char *robot, const char *mod
             fprintf(stderr, "%s: %s\n", prog, err);
             return -1;
         }
-        return 0;
+    } else {
+        rc = mdyn_model_by_name(robot, m);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, "%s: no bundled robot '%s' (%s); --list-robots lists them\n", prog, robot,
+                    mdyn_strerror(rc));
+            return -1;
+        }
     }
-    rc = mdyn_model_by_name(robot, m);
-    if (rc != MDYN_OK) {
-        fprintf(stderr, "%s: no bundled robot '%s' (%s); --list-robots lists them\n", prog, robot, mdyn_strerror(rc));
+    if (gravity != NULL) {
+        const mdyn_real g[3] = {(mdyn_real)gravity[0], (mdyn_real)gravity[1], (mdyn_real)gravity[2]};
+        rc = mdyn_model_set_gravity(m, g);
+        if (rc != MDYN_OK) {
+            fprintf(stderr, "%s: --gravity: %s\n", prog, mdyn_strerror(rc));
+            return -1;
+        }
+    }
+    if (payload_link >= m->n) {
+        fprintf(stderr, "%s: --payload link %d: the arm has %d joints (0..%d)\n", prog, payload_link, m->n, m->n - 1);
         return -1;
     }
     return 0;

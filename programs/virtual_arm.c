@@ -141,23 +141,12 @@ static int build_arm(app *a, const options *o)
         fprintf(stderr, PROG ": --iface is required (see --help)\n");
         return -1;
     }
-    if (mdyn_options_load_model(PROG, o->robot, o->model_file, &a->plant) != 0) return -1;
-    if (o->have_gravity) {
-        const mdyn_real g[3] = {(mdyn_real)o->gravity[0], (mdyn_real)o->gravity[1], (mdyn_real)o->gravity[2]};
-        rc = mdyn_model_set_gravity(&a->plant, g);
-        if (rc != MDYN_OK) {
-            fprintf(stderr, PROG ": --gravity: %s\n", mdyn_strerror(rc));
-            return -1;
-        }
-    }
+    if (mdyn_options_load_model(PROG, o->robot, o->model_file, o->have_gravity ? o->gravity : NULL, o->payload.link,
+                                &a->plant) != 0)
+        return -1;
     if (o->have_silent && ((o->silent[0] != floor(o->silent[0])) || ((int)o->silent[0] >= a->plant.n) ||
                            (o->silent[2] < o->silent[1]))) {
         fprintf(stderr, PROG ": --silent J:T0:T1 wants a joint 0..%d and T0 <= T1\n", a->plant.n - 1);
-        return -1;
-    }
-    if (o->payload.link >= a->plant.n) {
-        fprintf(stderr, PROG ": --payload link %d: the arm has %d joints (0..%d)\n", o->payload.link, a->plant.n,
-                a->plant.n - 1);
         return -1;
     }
     if ((o->n_q0 != 0) && (o->n_q0 != a->plant.n)) {

@@ -81,11 +81,14 @@ int mdyn_options_parse_payload(const char *prog, const char *opt, const char *s,
 
 /*
  * Loads the model a program was asked for: the text model `model_file` when
- * it is not NULL, else the bundled model `robot`. 0 on success, else prints
- * "PROG: ..." (naming the file and line, or listing how to find the bundled
- * names) and returns -1.
+ * it is not NULL, else the bundled model `robot`; then sets `gravity` (base
+ * frame, m/s^2) unless it is NULL, and checks that `payload_link` (-1: no
+ * payload) is one of its joints. 0 on success, else prints "PROG: ..."
+ * (naming the file and line, the option, or how to list the bundled names)
+ * and returns -1.
  */
-int mdyn_options_load_model(const char *prog, const char *robot, const char *model_file, mdyn_model *m);
+int mdyn_options_load_model(const char *prog, const char *robot, const char *model_file, const double *gravity,
+                            int payload_link, mdyn_model *m);
 
 /* Prints the bundled models' names, one a line; returns 0. */
 int mdyn_options_list_robots(FILE *out);
