@@ -7,7 +7,7 @@
 #   make examples bench cortex-m coverage lint valgrind clean
 #
 # Settings (each one selects its own build directory, see below):
-#   CC=clang  SCALAR=double|float  MAX_DOF=8  JOINTBUS_MAX_JOINTS=16
+#   CC=clang  SCALAR=double|float|fixed  MAX_DOF=8  JOINTBUS_MAX_JOINTS=16
 #   GRAVCOMP_HIST_BINS=200  SANITIZE=1  COVERAGE=1  M32=1  OPT=-O2
 #
 # The house: one layer per folder, each with its public headers in
@@ -167,7 +167,7 @@ TEST_SUPPORT_OBJS := $(call obj,$(TEST_SUPPORT_SRCS))
 $(TEST_SUPPORT_OBJS): LAYER_INC := $(INC_PUBLIC) -Itests/support
 TEST_LIBS := $(if $(filter 1,$(M32)),-lcmocka,$(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka))
 
-.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m clean coverage lint valgrind print-%
+.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m check-opaque clean coverage lint valgrind print-%
 all: libs programs
 libs: $(ALL_LIBS)
 programs: $(PROGRAM_BINS)
@@ -275,6 +275,24 @@ cortex-m:
 	    done; \
 	  done; \
 	done
+
+# The scalar layer as a real boundary: compile every layer (core, CAN,
+# controllers, simulator, drivers, programs) with mdyn_real an opaque struct
+# (fixed point), so that any +, <, literal, cast or division of a real that
+# bypasses mdyn_scalar.h fails to compile. Compile-only: -Wno-pedantic admits
+# the compound-literal constants this mode needs in static initialisers.
+OPAQUE_FLAGS := $(filter-out -pedantic,$(WARN)) -O1 -DMDYN_SCALAR=fixed -DMDYN_REAL_OPAQUE=1 -fsyntax-only
+OPAQUE_SRCS  := $(CORE_SRCS) $(CAN_SRCS) $(CONTROL_SRCS) $(SIM_SRCS) $(DRIVERS_SRCS) $(PROGRAMS_SRCS) $(PROGRAM_MAINS)
+check-opaque:
+	@fail=0; \
+	for f in $(CORE_SRCS); do $(CC) $(OPAQUE_FLAGS) $(INC_CORE) -c $$f || fail=1; done; \
+	for f in $(CAN_SRCS); do $(CC) $(OPAQUE_FLAGS) $(INC_CAN) -c $$f || fail=1; done; \
+	for f in $(CONTROL_SRCS); do $(CC) $(OPAQUE_FLAGS) $(INC_CONTROL) -c $$f || fail=1; done; \
+	for f in $(SIM_SRCS); do $(CC) $(OPAQUE_FLAGS) $(INC_SIM) -c $$f || fail=1; done; \
+	for f in $(DRIVERS_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_DRIVERS) -c $$f || fail=1; done; \
+	for f in $(PROGRAMS_SRCS) $(PROGRAM_MAINS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PROGRAMS) -c $$f || fail=1; done; \
+	if [ $$fail != 0 ]; then echo "check-opaque: FAILED: a real is used outside the scalar layer (above)"; exit 1; fi; \
+	echo "check-opaque: $(words $(OPAQUE_SRCS)) sources compile with mdyn_real an opaque struct"
 
 # Line and branch coverage by the test suite; fails below 95 % of lines or
 # 90 % of branches of the core (tools/coverage.sh).

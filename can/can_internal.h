@@ -107,10 +107,10 @@ static inline uint32_t can_i32_to_u32(int32_t v)
 static inline mdyn_real can_clamp(mdyn_real x, mdyn_real lo, mdyn_real hi, int *clamped)
 {
     mdyn_real y = x;
-    if (x < lo) {
+    if (mdyn_lt(x, lo)) {
         y = lo;
         *clamped = 1;
-    } else if (x > hi) {
+    } else if (mdyn_gt(x, hi)) {
         y = hi;
         *clamped = 1;
     }

@@ -64,7 +64,7 @@ int mdyn_can_joint_config_default(mdyn_can_joint_config *c, uint32_t protocol, u
 
 static int positive(mdyn_real x)
 {
-    return ((mdyn_isfinite(x) != 0) && (x > ZERO)) ? 1 : 0;
+    return ((mdyn_isfinite(x) != 0) && mdyn_gt(x, ZERO)) ? 1 : 0;
 }
 
 int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
@@ -157,7 +157,7 @@ int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
     if (mdyn_isfinite(raw) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_sub(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw) / c->gear_ratio, c->zero_offset);
+    y = mdyn_sub(mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw), c->gear_ratio), c->zero_offset);
     return finish(y, si);
 }
 
@@ -170,7 +170,7 @@ int mdyn_can_joint_velocity_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
     if (mdyn_isfinite(raw) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw) / c->gear_ratio;
+    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw), c->gear_ratio);
     return finish(y, si);
 }
 
@@ -196,7 +196,7 @@ int mdyn_can_joint_position_from_si(const mdyn_can_joint_config *c, mdyn_real si
     if (mdyn_isfinite(si) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio) / c->position_scale;
+    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio), c->position_scale);
     return finish(y, raw);
 }
 
@@ -209,14 +209,14 @@ int mdyn_can_joint_velocity_from_si(const mdyn_can_joint_config *c, mdyn_real si
     if (mdyn_isfinite(si) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio) / c->velocity_scale;
+    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio), c->velocity_scale);
     return finish(y, raw);
 }
 
 /* Joint torque -> protocol units, for a valid c and finite si. */
 static int torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
 {
-    const mdyn_real y = mdyn_mul(dir(c), si) / mdyn_mul(c->gear_ratio, torque_scale(c));
+    const mdyn_real y = mdyn_div(mdyn_mul(dir(c), si), mdyn_mul(c->gear_ratio, torque_scale(c)));
     return finish(y, raw);
 }
 
@@ -260,19 +260,18 @@ int mdyn_can_round_i16(mdyn_real x, int16_t *out, int *clamped)
     if (mdyn_isfinite(x) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    if (x >= MDYN_REAL_C(32767.0)) {
+    if (mdyn_ge(x, MDYN_REAL_C(32767.0))) {
         v = 32767;
-        if (x > MDYN_REAL_C(32767.0)) {
+        if (mdyn_gt(x, MDYN_REAL_C(32767.0))) {
             was = 1;
         }
-    } else if (x <= MDYN_REAL_C(-32767.0)) {
+    } else if (mdyn_le(x, MDYN_REAL_C(-32767.0))) {
         v = -32767;
-        if (x < MDYN_REAL_C(-32767.0)) {
+        if (mdyn_lt(x, MDYN_REAL_C(-32767.0))) {
             was = 1;
         }
     } else {
-        const mdyn_real r = (x >= ZERO) ? mdyn_add(x, MDYN_REAL_C(0.5)) : mdyn_sub(x, MDYN_REAL_C(0.5));
-        v = (int32_t)r;
+        v = (int32_t)mdyn_real_round_long(x);
     }
     *out = (int16_t)v;
     if (clamped != NULL) {

@@ -25,25 +25,26 @@
 #define MIT_KP_MAX MDYN_REAL_C(500.0)
 #define MIT_KD_MAX MDYN_REAL_C(5.0)
 #define MIT_P_MAX MDYN_REAL_C(12.5)
+#define MIT_P_MIN MDYN_REAL_C(-12.5)
 
 static const mdyn_mit_motor builtin[] = {
     {"mit-original",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-65.0), MDYN_REAL_C(65.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-65.0), MDYN_REAL_C(65.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
     {"ak80-9",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
     {"ak80-9-v2",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-25.64), MDYN_REAL_C(25.64), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-25.64), MDYN_REAL_C(25.64), MDYN_REAL_C(-18.0), MDYN_REAL_C(18.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
     {"ak60-6",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-15.0), MDYN_REAL_C(15.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-50.0), MDYN_REAL_C(50.0), MDYN_REAL_C(-15.0), MDYN_REAL_C(15.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
     {"ak80-6",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-76.0), MDYN_REAL_C(76.0), MDYN_REAL_C(-12.0), MDYN_REAL_C(12.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-76.0), MDYN_REAL_C(76.0), MDYN_REAL_C(-12.0), MDYN_REAL_C(12.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
     {"dm4310",
-     {-MIT_P_MAX, MIT_P_MAX, MDYN_REAL_C(-30.0), MDYN_REAL_C(30.0), MDYN_REAL_C(-10.0), MDYN_REAL_C(10.0),
+     {MIT_P_MIN, MIT_P_MAX, MDYN_REAL_C(-30.0), MDYN_REAL_C(30.0), MDYN_REAL_C(-10.0), MDYN_REAL_C(10.0),
       MDYN_REAL_C(0.0), MIT_KP_MAX, MDYN_REAL_C(0.0), MIT_KD_MAX}},
 };
 
@@ -102,7 +103,7 @@ const mdyn_mit_range *mdyn_mit_find_range(const mdyn_mit_motor *user, size_t n_u
 
 static int pair_ok(mdyn_real lo, mdyn_real hi)
 {
-    return ((mdyn_isfinite(lo) != 0) && (mdyn_isfinite(hi) != 0) && (lo < hi) &&
+    return ((mdyn_isfinite(lo) != 0) && (mdyn_isfinite(hi) != 0) && mdyn_lt(lo, hi) &&
             (mdyn_isfinite(mdyn_sub(hi, lo)) != 0))
                ? 1
                : 0;
@@ -123,20 +124,9 @@ int mdyn_mit_range_check(const mdyn_mit_range *r)
 static uint16_t quantize(mdyn_real x, mdyn_real min, mdyn_real max, uint32_t bits, int *was_clamped)
 {
     const uint32_t top = (uint32_t)((1UL << bits) - 1UL);
-    const mdyn_real full = (mdyn_real)top;
     const mdyn_real xc = can_clamp(x, min, max, was_clamped);
-    mdyn_real s;
-    uint32_t q;
     /* The firmware's formula: (x - min) * (2^n - 1) / (max - min), truncated. */
-    s = mdyn_mul(mdyn_sub(xc, min), full) / mdyn_sub(max, min);
-    if (!(s > MDYN_REAL_C(0.0))) {
-        q = 0U;
-    } else if (s >= full) {
-        q = top;
-    } else {
-        q = (uint32_t)s;
-    }
-    return (uint16_t)q;
+    return (uint16_t)mdyn_real_to_count(mdyn_sub(xc, min), mdyn_sub(max, min), top);
 }
 
 int mdyn_mit_quantize(mdyn_real x, mdyn_real min, mdyn_real max, uint32_t bits, uint16_t *u, int *clamped)
@@ -164,7 +154,7 @@ mdyn_real mdyn_mit_dequantize(uint16_t u, mdyn_real min, mdyn_real max, uint32_t
     if ((bits >= 1U) && (bits <= 16U)) {
         const uint32_t top = (uint32_t)((1UL << bits) - 1UL);
         const uint32_t v = (uint32_t)u & top;
-        x = mdyn_add(mdyn_mul((mdyn_real)v, mdyn_sub(max, min)) / (mdyn_real)top, min);
+        x = mdyn_add(mdyn_real_from_count(v, top, mdyn_sub(max, min)), min);
     }
     return x;
 }

@@ -7,6 +7,7 @@
 #include "mdyn/mdyn_can_odrive.h"
 #include "can_internal.h"
 
+#if MDYN_SCALAR_IS_FLOATING
 /* Exponents of the scaling ladders: 2^64 twice (binary32 subnormals reach
  * 2^-149), then 2^32 .. 2^1; every power is exact in float and double. */
 #define LADDER_STEPS 8U
@@ -129,6 +130,105 @@ int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
     *x = v;
     return MDYN_OK;
 }
+#else /* MDYN_SCALAR_IS_FIXED: binary32 <-> Q16.16 by integer arithmetic */
+
+int mdyn_can_put_f32le(mdyn_real x, uint8_t bytes[4])
+{
+    /* x = raw * 2^-16 with |raw| < 2^31: normalise raw to 24 significant
+     * bits, rounding to nearest even, no float. */
+    int32_t raw;
+    uint32_t a;
+    uint32_t bits = 0U;
+    int32_t e = 0;
+    if (bytes == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(x) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    raw = MDYNI_FX_RAW(x);
+    if (raw < 0) {
+        bits = 0x80000000U;
+        a = (uint32_t)(-(int64_t)raw);
+    } else {
+        a = (uint32_t)raw;
+    }
+    if (a != 0U) {
+        uint32_t m = a;
+        /* position of the leading one: a in [2^p, 2^(p+1)) */
+        int32_t p = 31;
+        while ((m & 0x80000000U) == 0U) {
+            m <<= 1U;
+            --p;
+        }
+        if (p > 23) {
+            const uint32_t sh = (uint32_t)(p - 23);
+            const uint32_t rem = a & ((1U << sh) - 1U);
+            const uint32_t halfway = 1U << (sh - 1U);
+            m = a >> sh;
+            if ((rem > halfway) || ((rem == halfway) && ((m & 1U) != 0U))) {
+                ++m;
+                if (m == 0x1000000U) {
+                    m >>= 1U;
+                    ++p;
+                }
+            }
+        } else {
+            m = a << (uint32_t)(23 - p);
+        }
+        e = p - 16; /* value = m * 2^(p - 23) * 2^-16 */
+        bits |= ((uint32_t)(e + 127) << 23U) | (m & 0x7FFFFFU);
+    }
+    can_put_u32le(bytes, bits);
+    return MDYN_OK;
+}
+
+int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
+{
+    uint32_t u;
+    uint32_t ex;
+    uint64_t mant;
+    int32_t n;
+    int64_t v;
+    if ((bytes == NULL) || (x == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    u = can_get_u32le(bytes);
+    ex = (u >> 23U) & 0xFFU;
+    mant = (uint64_t)(u & 0x7FFFFFU);
+    if (ex == 0xFFU) {
+        return MDYN_ERR_CAN_BAD_VALUE;
+    }
+    if (ex == 0U) {
+        n = -149;
+    } else {
+        mant |= 0x800000U;
+        n = (int32_t)ex - 150;
+    }
+    /* value * 2^16 = mant * 2^(n + 16), rounded to nearest (ties away). */
+    n += 16;
+    if (n >= 8) {
+        /* mant < 2^24: 2^(24 + 8) already exceeds the range */
+        return MDYN_ERR_CAN_BAD_VALUE;
+    }
+    if (n >= 0) {
+        v = (int64_t)(mant << (uint32_t)n);
+    } else if (n > -40) {
+        const uint32_t sh = (uint32_t)(-n);
+        v = (int64_t)((mant + ((uint64_t)1 << (sh - 1U))) >> sh);
+    } else {
+        v = 0;
+    }
+    if (v >= (int64_t)INT32_MAX) {
+        return MDYN_ERR_CAN_BAD_VALUE;
+    }
+    if ((u & 0x80000000U) != 0U) {
+        v = -v;
+    }
+    *x = MDYNI_FX_MK(v);
+    return MDYN_OK;
+}
+#endif
 
 uint32_t mdyn_odrive_id(uint32_t node, uint32_t cmd)
 {

@@ -480,9 +480,9 @@ static int rx_cia402_pdo(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uin
     mdyn_cia402_feedback fb = bus->seq[j].fb;
     int rc = mdyn_cia402_decode_tpdo(mapping_of(c), (uint32_t)c->node_id, f, &fb);
     if (rc >= 0) {
-        mdyn_real p = (mdyn_real)fb.position;
-        mdyn_real v = (mdyn_real)fb.velocity;
-        mdyn_real tq = (mdyn_real)fb.torque;
+        mdyn_real p = mdyn_real_from_long((long)fb.position);
+        mdyn_real v = mdyn_real_from_long((long)fb.velocity);
+        mdyn_real tq = mdyn_real_from_long((long)fb.torque);
         const uint32_t have = (uint32_t)fb.have;
         rc = store_feedback(bus, j, ((have & MDYN_CIA402_HAVE_POSITION) != 0U) ? &p : NULL,
                             ((have & MDYN_CIA402_HAVE_VELOCITY) != 0U) ? &v : NULL,
@@ -919,11 +919,11 @@ int mdyn_jointbus_send_safe(mdyn_jointbus *bus, mdyn_real damping)
     if ((bus == NULL) || (bus->config == NULL)) {
         return MDYN_ERR_NULL;
     }
-    if ((mdyn_isfinite(damping) == 0) || (damping < MDYN_REAL_C(0.0))) {
+    if ((mdyn_isfinite(damping) == 0) || mdyn_lt(damping, MDYN_REAL_C(0.0))) {
         return MDYN_ERR_BAD_ARG;
     }
     for (j = 0; j < bus->n; ++j) {
-        if ((damping > MDYN_REAL_C(0.0)) && (is_mit(&bus->config[j]) != 0)) {
+        if (mdyn_gt(damping, MDYN_REAL_C(0.0)) && (is_mit(&bus->config[j]) != 0)) {
             rc = first_error(rc, send_mit_damping(bus, j, damping));
         } else {
             rc = first_error(rc, send_torque(bus, j, MDYN_REAL_C(0.0)));

@@ -31,11 +31,11 @@ static int config_valid(const mdyn_gravcomp_config *cfg)
         ok = 0;
     }
     for (k = 0; k < 5; ++k) {
-        if (!mdyn_isfinite(values[k]) || (values[k] < ZERO)) {
+        if (!mdyn_isfinite(values[k]) || mdyn_lt(values[k], ZERO)) {
             ok = 0;
         }
     }
-    if (cfg->friction_gain > MDYN_REAL_C(1.0)) {
+    if (mdyn_gt(cfg->friction_gain, MDYN_REAL_C(1.0))) {
         ok = 0;
     }
     return ok;
@@ -152,10 +152,10 @@ static mdyn_real limit_spring(const mdyn_gravcomp *gc, int j, mdyn_real q)
     const mdyn_real lo = mdyn_add(jt->q_min, gc->config.limit_margin);
     const mdyn_real hi = mdyn_sub(jt->q_max, gc->config.limit_margin);
     mdyn_real t = ZERO;
-    if ((k > ZERO) && (jt->q_min > -MDYN_NO_LIMIT) && (q < lo)) {
+    if (mdyn_gt(k, ZERO) && mdyn_gt(jt->q_min, MDYN_NO_LOWER_LIMIT) && mdyn_lt(q, lo)) {
         t = mdyn_mul(k, mdyn_sub(lo, q));
     }
-    if ((k > ZERO) && (jt->q_max < MDYN_NO_LIMIT) && (q > hi)) {
+    if (mdyn_gt(k, ZERO) && mdyn_lt(jt->q_max, MDYN_NO_LIMIT) && mdyn_gt(q, hi)) {
         t = mdyn_mul(k, mdyn_sub(hi, q));
     }
     return t;
@@ -177,31 +177,21 @@ static int compute_torques(mdyn_gravcomp *gc, mdyn_real dt, mdyn_real tau[MDYN_M
     if (rc == MDYN_OK) {
         rc = mdyn_gravity(gc->model, &gc->work, q, gc->tau_gravity);
     }
-    if ((rc == MDYN_OK) && (gc->config.friction_gain > ZERO)) {
+    if ((rc == MDYN_OK) && mdyn_gt(gc->config.friction_gain, ZERO)) {
         rc = mdyn_friction(gc->model, qd, fr);
     }
     for (j = 0; (j < n) && (rc == MDYN_OK); ++j) {
         const mdyn_real limit = gc->model->joint[j].tau_max;
         mdyn_real t = mdyn_add(gc->tau_gravity[j], limit_spring(gc, j, q[j]));
-        if (gc->config.friction_gain > ZERO) {
+        if (mdyn_gt(gc->config.friction_gain, ZERO)) {
             t = mdyn_madd(t, gc->config.friction_gain, fr[j]);
         }
-        if (t > limit) {
-            t = limit;
-        }
-        if (t < -limit) {
-            t = -limit;
-        }
-        if ((gc->config.torque_slew > ZERO) &&
+        t = mdyn_min(mdyn_max(t, mdyn_neg(limit)), limit);
+        if (mdyn_gt(gc->config.torque_slew, ZERO) &&
             ((gc->was_safe == 0U) || (gc->config.ramp_after_fault != 0U))) {
             const mdyn_real lo = mdyn_sub(gc->tau_last[j], step);
             const mdyn_real hi = mdyn_add(gc->tau_last[j], step);
-            if (t > hi) {
-                t = hi;
-            }
-            if (t < lo) {
-                t = lo;
-            }
+            t = mdyn_max(mdyn_min(t, hi), lo);
         }
         tau[j] = t;
         if (!mdyn_isfinite(t)) {
@@ -288,9 +278,9 @@ int mdyn_gravcomp_step(mdyn_gravcomp *gc, uint64_t now_us)
     }
     if (gc->started != 0U) {
         const uint64_t elapsed = now_us - gc->last_step_us;
-        dt = mdyn_mul((mdyn_real)elapsed, MDYN_REAL_C(1.0e-6));
+        dt = mdyn_real_from_us(elapsed);
     } else {
-        dt = mdyn_mul((mdyn_real)gc->config.period_us, MDYN_REAL_C(1.0e-6));
+        dt = mdyn_real_from_us((uint64_t)gc->config.period_us);
     }
     gc->last_step_us = now_us;
     gc->started = 1U;

@@ -292,8 +292,8 @@ static int motor_key(parser *ps, const char *kb, const char *ke, const char *vb,
         } else if (k == 4) {
             f = &r->kd_min;
         }
-        f[0] = (mdyn_real)lo;
-        f[1] = (mdyn_real)hi;
+        f[0] = mdyn_real_from_double(lo);
+        f[1] = mdyn_real_from_double(hi);
     }
     return rc;
 }
@@ -593,27 +593,27 @@ static int finish_joint(parser *ps, int i)
         jc->direction = (int8_t)j->direction;
     }
     if ((j->set & (1u << K_GEAR)) != 0u) {
-        jc->gear_ratio = (mdyn_real)j->gear;
+        jc->gear_ratio = mdyn_real_from_double(j->gear);
     }
     if ((j->set & (1u << K_ZERO)) != 0u) {
-        jc->zero_offset = (mdyn_real)j->zero;
+        jc->zero_offset = mdyn_real_from_double(j->zero);
     }
     if ((j->set & (1u << K_ENCODER)) != 0u) {
         /* increments per motor turn: position and velocity in increments */
-        jc->position_scale = (mdyn_real)(6.283185307179586 / j->encoder);
-        jc->velocity_scale = (mdyn_real)(6.283185307179586 / j->encoder);
+        jc->position_scale = mdyn_real_from_double((6.283185307179586 / j->encoder));
+        jc->velocity_scale = mdyn_real_from_double((6.283185307179586 / j->encoder));
     }
     if ((j->set & (1u << K_PSCALE)) != 0u) {
-        jc->position_scale = (mdyn_real)j->pscale;
+        jc->position_scale = mdyn_real_from_double(j->pscale);
     }
     if ((j->set & (1u << K_VSCALE)) != 0u) {
-        jc->velocity_scale = (mdyn_real)j->vscale;
+        jc->velocity_scale = mdyn_real_from_double(j->vscale);
     }
     if ((j->set & (1u << K_RATED)) != 0u) {
-        jc->rated_torque = (mdyn_real)j->rated;
+        jc->rated_torque = mdyn_real_from_double(j->rated);
     }
     if ((j->set & (1u << K_TLIMIT)) != 0u) {
-        jc->torque_limit = (mdyn_real)j->tlimit;
+        jc->torque_limit = mdyn_real_from_double(j->tlimit);
     }
     if ((j->set & (1u << K_STALE)) != 0u) {
         if (j->stale == 0u) {

@@ -173,8 +173,8 @@ static int default_joints(app *a, const options *o, mdyn_socketcan_options *so, 
         }
         c->mit_range = *range;
         if (o->have_t_max) {
-            c->mit_range.t_min = (mdyn_real)-o->t_max;
-            c->mit_range.t_max = (mdyn_real)o->t_max;
+            c->mit_range.t_min = mdyn_real_from_double(-o->t_max);
+            c->mit_range.t_max = mdyn_real_from_double(o->t_max);
         }
         c->torque_limit = c->mit_range.t_max;
         c->stale_after_us = (uint32_t)(o->stale_ms * 1000.0);
@@ -251,9 +251,9 @@ static int start_controller(app *a, const options *o)
     mdyn_gravcomp_config_default(&cfg);
     a->period_us = (uint64_t)(1e6 / o->rate + 0.5);
     cfg.period_us = (uint32_t)a->period_us;
-    cfg.torque_slew = (mdyn_real)o->slew;
-    cfg.friction_gain = (mdyn_real)o->friction_gain;
-    cfg.safe_damping = (mdyn_real)o->damping;
+    cfg.torque_slew = mdyn_real_from_double(o->slew);
+    cfg.friction_gain = mdyn_real_from_double(o->friction_gain);
+    cfg.safe_damping = mdyn_real_from_double(o->damping);
     if (o->have_resume) {
         cfg.auto_resume = 1;
         cfg.resume_after_us = (uint32_t)(o->resume_ms * 1000.0);
@@ -282,7 +282,7 @@ static int start_controller(app *a, const options *o)
         mdyn_real g[MDYN_MAX_DOF];
         int k;
         for (k = 0; k < 2000; ++k) {
-            q[k % a->model.n] = (mdyn_real)(0.001 * k);
+            q[k % a->model.n] = mdyn_real_from_double((0.001 * k));
             (void)mdyn_gravity(&a->model, &scratch, q, g);
         }
     }
@@ -314,8 +314,8 @@ static void log_cycle(app *a, const options *o, uint64_t now)
     if ((a->csv == NULL) || ((a->cycles % (o->rate > 999 ? 5u : 1u)) != 0u)) return;
     (void)mdyn_jointbus_read(&a->bus, q, NULL, NULL);
     fprintf(a->csv, "%.6f", (double)(now - a->t0) * 1e-6);
-    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.6f", (double)q[j]);
-    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.4f", (double)a->gc.tau_last[j]);
+    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.6f", mdyn_real_to_double(q[j]));
+    for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",%.4f", mdyn_real_to_double(a->gc.tau_last[j]));
     for (j = 0; j < a->model.n; ++j) {
         const uint64_t last = a->bus.joint[j].last_feedback_us;
         const uint64_t joint_age = ((last > 0) && (now > last)) ? now - last : 0;
@@ -329,7 +329,7 @@ static void print_status(const app *a, uint64_t now, uint32_t cycles_since)
     const mdyn_jointbus_counters *c = &a->bus.counters;
     printf("\rt %6.2f s  rate %6.0f Hz  latency %5u us  fault %-5s tau0 %7.3f  rx %u unknown %u bad %u",
            (double)(now - a->t0) * 1e-6, (double)cycles_since * 2.0, a->gc.stats.latency_us,
-           a->gc.fault ? "SAFE" : "ok", (double)a->gc.tau_last[0], c->rx_decoded, c->unknown_id,
+           a->gc.fault ? "SAFE" : "ok", mdyn_real_to_double(a->gc.tau_last[0]), c->rx_decoded, c->unknown_id,
            c->bad_length + c->bad_value + c->bad_flags);
     fflush(stdout);
 }
@@ -351,10 +351,11 @@ static void run(app *a, const options *o)
         now = now_us();
         (void)mdyn_jointbus_service(&a->bus, now); /* resends and timeouts of the drives' sequences */
         if ((o->payload.link >= 0) && !payload_done && ((double)(now - a->t0) * 1e-6 >= o->payload_at)) {
-            const mdyn_real com[3] = {(mdyn_real)o->payload.com[0], (mdyn_real)o->payload.com[1],
-                                      (mdyn_real)o->payload.com[2]};
-            const mdyn_real no_inertia[6] = {0, 0, 0, 0, 0, 0};
-            const int rc = mdyn_gravcomp_set_payload(&a->gc, o->payload.link, (mdyn_real)o->payload.mass, com,
+            const mdyn_real com[3] = {mdyn_real_from_double(o->payload.com[0]), mdyn_real_from_double(o->payload.com[1]),
+                                      mdyn_real_from_double(o->payload.com[2])};
+            const mdyn_real no_inertia[6] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                                             MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
+            const int rc = mdyn_gravcomp_set_payload(&a->gc, o->payload.link, mdyn_real_from_double(o->payload.mass), com,
                                                      no_inertia);
             if (rc != MDYN_OK) fprintf(stderr, PROG ": --payload: %s\n", mdyn_strerror(rc));
             payload_done = 1;
@@ -382,7 +383,7 @@ static void run(app *a, const options *o)
 static void shut_down(app *a, const options *o)
 {
     const uint64_t t_end = now_us() + 100000u;
-    (void)mdyn_jointbus_send_safe(&a->bus, (mdyn_real)o->damping);
+    (void)mdyn_jointbus_send_safe(&a->bus, mdyn_real_from_double(o->damping));
     (void)mdyn_jointbus_disable(&a->bus, -1, now_us());
     while ((now_us() < t_end) && (mdyn_jointbus_service(&a->bus, now_us()) > 0)) {
         (void)mdyn_jointbus_poll(&a->bus, 2000, 64);

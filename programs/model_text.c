@@ -81,7 +81,7 @@ static int expect_numbers(reader *r, const char *keyword, int k, mdyn_real *out,
     for (i = 0; i < k; ++i) {
         double v;
         if (parse_num(r, r->tok[i + 1], &v, allow_inf)) return MDYN_ERR_BAD_ARG;
-        out[i] = (mdyn_real)v;
+        out[i] = mdyn_real_from_double(v);
     }
     return MDYN_OK;
 }
@@ -97,8 +97,8 @@ static int parse_int(reader *r, const char *s, int lo, int hi, int *out)
 
 static mdyn_real limit_value(mdyn_real v)
 {
-    if (isinf(v) && v > 0) return MDYN_NO_LIMIT;
-    if (isinf(v)) return -MDYN_NO_LIMIT;
+    /* inf (or, in the fixed-point build, anything beyond its range) */
+    if (!mdyn_isfinite(v)) return mdyn_gt(v, MDYN_REAL_C(0.0)) ? MDYN_NO_LIMIT : MDYN_NO_LOWER_LIMIT;
     return v;
 }
 

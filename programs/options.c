@@ -234,7 +234,7 @@ int mdyn_options_load_model(const char *prog, const char *robot, const char *mod
         }
     }
     if (gravity != NULL) {
-        const mdyn_real g[3] = {(mdyn_real)gravity[0], (mdyn_real)gravity[1], (mdyn_real)gravity[2]};
+        const mdyn_real g[3] = {mdyn_real_from_double(gravity[0]), mdyn_real_from_double(gravity[1]), mdyn_real_from_double(gravity[2])};
         rc = mdyn_model_set_gravity(m, g);
         if (rc != MDYN_OK) {
             fprintf(stderr, "%s: --gravity: %s\n", prog, mdyn_strerror(rc));

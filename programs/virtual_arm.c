@@ -157,20 +157,20 @@ static int build_arm(app *a, const options *o)
         fprintf(stderr, PROG ": --motor '%s': no such motor range\n", o->motor);
         return -1;
     }
-    for (j = 0; j < a->plant.n; ++j) q0[j] = (mdyn_real)o->q0[j];
+    for (j = 0; j < a->plant.n; ++j) q0[j] = mdyn_real_from_double(o->q0[j]);
     custom = *range;
     if (o->have_t_max) {
-        custom.t_min = (mdyn_real)-o->t_max;
-        custom.t_max = (mdyn_real)o->t_max;
+        custom.t_min = mdyn_real_from_double(-o->t_max);
+        custom.t_max = mdyn_real_from_double(o->t_max);
     }
     mdyn_simarm_config_default(&a->cfg, &custom);
     a->cfg.first_motor_id = (uint16_t)o->first_id;
     a->cfg.master_id = (uint16_t)o->master_id;
     a->cfg.watchdog_us = (uint32_t)(o->watchdog_ms * 1000.0);
     a->cfg.physics_dt_us = (uint32_t)(1e6 / o->rate + 0.5);
-    a->cfg.coulomb = (mdyn_real)o->coulomb;
+    a->cfg.coulomb = mdyn_real_from_double(o->coulomb);
     a->cfg.hold_us = (uint32_t)(o->hold_s * 1e6);
-    a->cfg.viscous = (mdyn_real)o->viscous;
+    a->cfg.viscous = mdyn_real_from_double(o->viscous);
     rc = mdyn_simarm_init(&a->sim, &a->plant, &a->cfg, q0);
     if (rc != MDYN_OK) {
         fprintf(stderr, PROG ": %s\n", mdyn_can_strerror(rc));
@@ -183,7 +183,8 @@ static int build_arm(app *a, const options *o)
         static mdyn_simarm scratch;
         mdyn_can_frame fr;
         mdyn_can_frame rep;
-        const mdyn_mit_command c = {0, 0, 0, 0, 0};
+        const mdyn_mit_command c = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                                    MDYN_REAL_C(0.0)};
         uint64_t t = 1000000u;
         int k;
         if (mdyn_simarm_init(&scratch, &a->plant, &a->cfg, q0) == MDYN_OK) {
@@ -272,10 +273,11 @@ static int after_step(app *a, const options *o)
         (void)mdyn_simarm_set_silent(sim, (int)o->silent[0], (tw >= o->silent[1]) && (tw < o->silent[2]));
     }
     if ((o->payload.link >= 0) && !a->payload_done && (tw >= o->payload_at)) {
-        const mdyn_real com[3] = {(mdyn_real)o->payload.com[0], (mdyn_real)o->payload.com[1],
-                                  (mdyn_real)o->payload.com[2]};
-        const mdyn_real no_inertia[6] = {0, 0, 0, 0, 0, 0};
-        const int rc = mdyn_model_set_payload(&a->plant, o->payload.link, (mdyn_real)o->payload.mass, com,
+        const mdyn_real com[3] = {mdyn_real_from_double(o->payload.com[0]), mdyn_real_from_double(o->payload.com[1]),
+                                  mdyn_real_from_double(o->payload.com[2])};
+        const mdyn_real no_inertia[6] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                                             MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
+        const int rc = mdyn_model_set_payload(&a->plant, o->payload.link, mdyn_real_from_double(o->payload.mass), com,
                                               no_inertia);
         if (rc != MDYN_OK) {
             fprintf(stderr, PROG ": --payload: %s\n", mdyn_strerror(rc));
@@ -285,9 +287,9 @@ static int after_step(app *a, const options *o)
     }
     if ((a->csv != NULL) && (sim->t_us >= a->next_csv_us)) {
         fprintf(a->csv, "%.6f", t);
-        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", (double)sim->q[j]);
-        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", (double)sim->qd[j]);
-        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.4f", (double)sim->tau[j]);
+        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", mdyn_real_to_double(sim->q[j]));
+        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", mdyn_real_to_double(sim->qd[j]));
+        for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.4f", mdyn_real_to_double(sim->tau[j]));
         fprintf(a->csv, "\n");
         a->next_csv_us = sim->t_us + (uint64_t)(1e6 / o->csv_rate);
     }

@@ -36,8 +36,8 @@ int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simar
         return MDYN_ERR_CAN_BAD_CONFIG;
     }
     if ((cfg->physics_dt_us == 0U) || (((uint32_t)cfg->first_motor_id + (uint32_t)model->n) > 0x800U) ||
-        (cfg->master_id > 0x7FFU) || !(cfg->torque_limit > ZERO) || !(cfg->coulomb >= ZERO) ||
-        !(cfg->viscous >= ZERO)) {
+        (cfg->master_id > 0x7FFU) || !mdyn_gt(cfg->torque_limit, ZERO) || !mdyn_ge(cfg->coulomb, ZERO) ||
+        !mdyn_ge(cfg->viscous, ZERO)) {
         return MDYN_ERR_BAD_ARG;
     }
     if (q0 != NULL) {
@@ -160,12 +160,7 @@ static void actuator_torques(mdyn_simarm *sim)
             t = mdyn_madd(mdyn_madd(c->t, c->kp, mdyn_sub(c->p, sim->q[j])), c->kd,
                           mdyn_sub(c->v, sim->qd[j]));
         }
-        if (t > lim) {
-            t = lim;
-        }
-        if (t < -lim) {
-            t = -lim;
-        }
+        t = mdyn_min(mdyn_max(t, mdyn_neg(lim)), lim);
         sim->tau[j] = t;
     }
 }
@@ -191,20 +186,20 @@ static int physics_step(mdyn_simarm *sim, mdyn_real dt)
         const mdyn_real v = mdyn_madd(sim->qd[j], dt, qdd[j]);
         const mdyn_real dv = mdyn_mul(mdyn_mul(dt, sim->cfg.coulomb), mdyn_recip(M[(j * n) + j]));
         mdyn_real vn = ZERO;
-        if (v > dv) {
+        if (mdyn_gt(v, dv)) {
             vn = mdyn_sub(v, dv);
-        } else if (v < -dv) {
+        } else if (mdyn_lt(v, mdyn_neg(dv))) {
             vn = mdyn_add(v, dv);
         }
         sim->qd[j] = vn;
         sim->q[j] = mdyn_madd(sim->q[j], dt, vn);
         /* Mechanical end stops at the model's position limits: the joint
          * stops there (an inelastic impact). */
-        if (sim->q[j] < sim->model->joint[j].q_min) {
+        if (mdyn_lt(sim->q[j], sim->model->joint[j].q_min)) {
             sim->q[j] = sim->model->joint[j].q_min;
             sim->qd[j] = ZERO;
         }
-        if (sim->q[j] > sim->model->joint[j].q_max) {
+        if (mdyn_gt(sim->q[j], sim->model->joint[j].q_max)) {
             sim->q[j] = sim->model->joint[j].q_max;
             sim->qd[j] = ZERO;
         }
@@ -219,7 +214,7 @@ int mdyn_simarm_advance(mdyn_simarm *sim, uint64_t now_us)
     if (sim == NULL) {
         return MDYN_ERR_NULL;
     }
-    dt = mdyn_mul((mdyn_real)sim->cfg.physics_dt_us, MDYN_REAL_C(1.0e-6));
+    dt = mdyn_real_from_us((uint64_t)sim->cfg.physics_dt_us);
     while ((sim->running != 0U) && ((sim->t_us + sim->cfg.physics_dt_us) <= now_us) && (rc == MDYN_OK)) {
         actuator_torques(sim);
         rc = physics_step(sim, dt);

@@ -6,9 +6,12 @@
 
 /* Smallest articulated inertia about a joint axis accepted as non-singular. */
 #if MDYN_SCALAR_IS_DOUBLE
-#define PIVOT_MIN 1e-12
+#define PIVOT_MIN MDYN_REAL_C(1e-12)
+#elif MDYN_SCALAR_IS_FLOAT
+#define PIVOT_MIN MDYN_REAL_C(1e-9)
 #else
-#define PIVOT_MIN 1e-9F
+/* Four steps of Q16.16 (6e-5 kg m^2): 1/D below would exceed 16,000. */
+#define PIVOT_MIN MDYNI_FX_MK(4)
 #endif
 
 /* IA S for the joint's subspace: the three columns of IA along the axis. */
@@ -96,7 +99,7 @@ static int aba_articulated(const mdyn_model *model, mdyn_fd_data *data, const md
         mdyn_real D;
         mat6_mul_subspace(jt, data->IA[i], data->U[i]);
         D = mdyn_add(joint_project(jt, data->U[i]), jt->armature);
-        if (!(D > PIVOT_MIN)) {
+        if (!mdyn_gt(D, PIVOT_MIN)) {
             return MDYN_ERR_SINGULAR;
         }
         data->Dinv[i] = mdyn_recip(D);

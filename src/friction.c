@@ -23,13 +23,13 @@ int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
     for (i = 0; i < n; ++i) {
         const mdyn_joint *jt = &model->joint[i];
         mdyn_real t = mdyn_mul(jt->viscous, qd[i]);
-        if (jt->coulomb > ZERO) {
+        if (mdyn_gt(jt->coulomb, ZERO)) {
             /* s(x) = x (3 - x^2) / 2 inside |x| <= 1: odd, C1 at the edges. */
             const mdyn_real x = mdyn_mul(qd[i], jt->coulomb_rate);
             mdyn_real s;
-            if (x >= ONE) {
+            if (mdyn_ge(x, ONE)) {
                 s = ONE;
-            } else if (x <= MDYN_REAL_C(-1.0)) {
+            } else if (mdyn_le(x, MDYN_REAL_C(-1.0))) {
                 s = MDYN_REAL_C(-1.0);
             } else {
                 s = mdyn_half(mdyn_mul(x, mdyn_msub(MDYN_REAL_C(3.0), x, x)));

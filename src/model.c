@@ -9,7 +9,7 @@
 /* An unattached joint slot: no inertia, no armature, friction or limits. */
 static void joint_reset(mdyn_joint *jt)
 {
-    static const mdyn_real identity3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    static const mdyn_real identity3[9] = {ONE, ZERO, ZERO, ZERO, ONE, ZERO, ZERO, ZERO, ONE};
     int k;
     jt->parent = -1;
     jt->type = MDYN_JOINT_REVOLUTE;
@@ -89,7 +89,7 @@ int mdyn_model_add_joint(mdyn_model *m, int parent, mdyn_joint_type type, const 
     scale = mdyn_rsqrt_near_one(v3_dot(axis, axis));
     v3_scale(scale, axis, u);
     for (k = 0; k < 3; ++k) {
-        if (u[k] == ZERO) {
+        if (mdyn_eq(u[k], ZERO)) {
             u[k] = ZERO; /* no negative zero */
         }
     }
@@ -99,14 +99,14 @@ int mdyn_model_add_joint(mdyn_model *m, int parent, mdyn_joint_type type, const 
         int zeros = 0;
         int big = 0;
         for (k = 0; k < 3; ++k) {
-            if (u[k] == ZERO) {
+            if (mdyn_eq(u[k], ZERO)) {
                 ++zeros;
             } else {
                 big = k;
             }
         }
         if ((code == MDYN_AXIS_GENERAL) && (zeros == 2)) {
-            u[big] = (u[big] > ZERO) ? ONE : MDYN_REAL_C(-1.0);
+            u[big] = mdyn_gt(u[big], ZERO) ? ONE : MDYN_REAL_C(-1.0);
         }
     }
 
@@ -292,7 +292,7 @@ int mdyn_model_merge_fixed_body(mdyn_model *m, int parent, const mdyn_real R[9],
     for (k = 0; k < 3; ++k) {
         c[k] = ZERO;
     }
-    if (total > ZERO) {
+    if (mdyn_gt(total, ZERO)) {
         const mdyn_real inv = mdyn_recip(total); /* build time only */
         for (k = 0; k < 3; ++k) {
             c[k] = mdyn_mul(inv, mdyn_madd(mdyn_mul(m1, c1[k]), mass, c2[k]));
@@ -363,7 +363,7 @@ int mdyn_model_set_friction(mdyn_model *m, int joint, mdyn_real viscous, mdyn_re
     if (!mdyn_isfinite(coulomb_velocity)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    if (!(coulomb_velocity > ZERO)) {
+    if (!mdyn_gt(coulomb_velocity, ZERO)) {
         return MDYN_ERR_BAD_JOINT_PARAM;
     }
     rate = mdyn_recip(coulomb_velocity); /* set once, so friction needs no division */

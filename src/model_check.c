@@ -19,7 +19,7 @@ int mdyni_check_rotation(const mdyn_real R[9])
             if (i == j) {
                 d = mdyn_sub(d, ONE);
             }
-            if (mdyn_abs(d) > MDYN_CHECK_TOL) {
+            if (mdyn_gt(mdyn_abs(d), MDYN_CHECK_TOL)) {
                 return MDYN_ERR_BAD_ROTATION;
             }
         }
@@ -27,7 +27,7 @@ int mdyni_check_rotation(const mdyn_real R[9])
     det = mdyn_madd(mdyn_madd(mdyn_mul(R[0], mdyn_msub(mdyn_mul(R[4], R[8]), R[5], R[7])), R[1],
                               mdyn_msub(mdyn_mul(R[5], R[6]), R[3], R[8])),
                     R[2], mdyn_msub(mdyn_mul(R[3], R[7]), R[4], R[6]));
-    if (det < ZERO) {
+    if (mdyn_lt(det, ZERO)) {
         return MDYN_ERR_BAD_ROTATION;
     }
     return MDYN_OK;
@@ -41,11 +41,11 @@ mdyn_axis_code mdyni_classify_axis(const mdyn_real axis[3])
     for (k = 0; k < 3; ++k) {
         const mdyn_real o1 = axis[(k + 1) % 3];
         const mdyn_real o2 = axis[(k + 2) % 3];
-        if ((o1 == ZERO) && (o2 == ZERO)) {
-            if (axis[k] == ONE) {
+        if (mdyn_eq(o1, ZERO) && mdyn_eq(o2, ZERO)) {
+            if (mdyn_eq(axis[k], ONE)) {
                 return positive[k];
             }
-            if (axis[k] == MDYN_REAL_C(-1.0)) {
+            if (mdyn_eq(axis[k], MDYN_REAL_C(-1.0))) {
                 return negative[k];
             }
         }
@@ -58,7 +58,7 @@ int mdyni_check_axis(const mdyn_real axis[3])
     if (!mdyni_all_finite(axis, 3)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    if (mdyn_abs(mdyn_sub(v3_dot(axis, axis), ONE)) > MDYN_AXIS_TOL) {
+    if (mdyn_gt(mdyn_abs(mdyn_sub(v3_dot(axis, axis), ONE)), MDYN_AXIS_TOL)) {
         return MDYN_ERR_BAD_AXIS;
     }
     return MDYN_OK;
@@ -77,22 +77,22 @@ static int sym3_is_psd(const mdyn_real S[6], mdyn_real scale)
     const mdyn_real yz = S[4];
     const mdyn_real zz = S[5];
     mdyn_real det;
-    if ((xx < -tol) || (yy < -tol) || (zz < -tol)) {
+    if (mdyn_lt(xx, mdyn_neg(tol)) || mdyn_lt(yy, mdyn_neg(tol)) || mdyn_lt(zz, mdyn_neg(tol))) {
         return 0;
     }
-    if (mdyn_msub(mdyn_mul(xx, yy), xy, xy) < -tol2) {
+    if (mdyn_lt(mdyn_msub(mdyn_mul(xx, yy), xy, xy), mdyn_neg(tol2))) {
         return 0;
     }
-    if (mdyn_msub(mdyn_mul(xx, zz), xz, xz) < -tol2) {
+    if (mdyn_lt(mdyn_msub(mdyn_mul(xx, zz), xz, xz), mdyn_neg(tol2))) {
         return 0;
     }
-    if (mdyn_msub(mdyn_mul(yy, zz), yz, yz) < -tol2) {
+    if (mdyn_lt(mdyn_msub(mdyn_mul(yy, zz), yz, yz), mdyn_neg(tol2))) {
         return 0;
     }
     det = mdyn_madd(
         mdyn_msub(mdyn_mul(xx, mdyn_msub(mdyn_mul(yy, zz), yz, yz)), xy, mdyn_msub(mdyn_mul(xy, zz), yz, xz)),
         xz, mdyn_msub(mdyn_mul(xy, yz), yy, xz));
-    return det >= -tol3;
+    return mdyn_ge(det, mdyn_neg(tol3));
 }
 
 int mdyni_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real inertia[6])
@@ -103,7 +103,7 @@ int mdyni_check_inertia(mdyn_real mass, const mdyn_real com[3], const mdyn_real 
     if (!mdyn_isfinite(mass) || !mdyni_all_finite(com, 3) || !mdyni_all_finite(inertia, 6)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    if (mass < ZERO) {
+    if (mdyn_lt(mass, ZERO)) {
         return MDYN_ERR_NEGATIVE_MASS;
     }
     tr = mdyn_add(mdyn_add(inertia[0], inertia[3]), inertia[5]);
@@ -165,7 +165,7 @@ void mdyni_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload
 
 static int close_to(mdyn_real a, mdyn_real b)
 {
-    return mdyn_abs(mdyn_sub(a, b)) <= mdyn_mul(MDYN_CHECK_TOL, mdyn_add(ONE, mdyn_abs(b)));
+    return mdyn_le(mdyn_abs(mdyn_sub(a, b)), mdyn_mul(MDYN_CHECK_TOL, mdyn_add(ONE, mdyn_abs(b))));
 }
 
 static int joint_all_finite(const mdyn_joint *jt)
@@ -203,7 +203,7 @@ int mdyni_check_joint_params(mdyn_real armature, mdyn_real viscous, mdyn_real co
         !mdyn_isfinite(coulomb_rate)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    if ((armature < ZERO) || (viscous < ZERO) || (coulomb < ZERO) || !(coulomb_rate > ZERO)) {
+    if (mdyn_lt(armature, ZERO) || mdyn_lt(viscous, ZERO) || mdyn_lt(coulomb, ZERO) || !mdyn_gt(coulomb_rate, ZERO)) {
         return MDYN_ERR_BAD_JOINT_PARAM;
     }
     return MDYN_OK;
@@ -214,7 +214,7 @@ int mdyni_check_limits(mdyn_real q_min, mdyn_real q_max, mdyn_real qd_max, mdyn_
     if (!mdyn_isfinite(q_min) || !mdyn_isfinite(q_max) || !mdyn_isfinite(qd_max) || !mdyn_isfinite(tau_max)) {
         return MDYN_ERR_NONFINITE_MODEL;
     }
-    if ((q_min > q_max) || (qd_max < ZERO) || (tau_max < ZERO)) {
+    if (mdyn_gt(q_min, q_max) || mdyn_lt(qd_max, ZERO) || mdyn_lt(tau_max, ZERO)) {
         return MDYN_ERR_BAD_LIMITS;
     }
     return MDYN_OK;

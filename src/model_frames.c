@@ -119,8 +119,8 @@ static void dh_placement(mdyn_dh_convention conv, const mdyn_dh_row rows[], int 
         /* The previous row's part after its motion (identity for the first
          * row: DH frame 0 is the parent frame), then Rz(theta), and Tz(d)
          * when d is the offset of a prismatic motion. */
-        mdyn_real Rp[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-        mdyn_real pp[3] = {0, 0, 0};
+        mdyn_real Rp[9] = {ONE, ZERO, ZERO, ZERO, ONE, ZERO, ZERO, ZERO, ONE};
+        mdyn_real pp[3] = {ZERO, ZERO, ZERO};
         mdyn_real Rz[9];
         mdyn_real pz[3];
         if (i > 0) {
@@ -137,7 +137,7 @@ static void dh_placement(mdyn_dh_convention conv, const mdyn_dh_row rows[], int 
 int mdyn_model_add_dh_chain(mdyn_model *m, mdyn_dh_convention conv, int parent, const mdyn_dh_row rows[],
                             int count)
 {
-    static const mdyn_real axis_z[3] = {0, 0, 1};
+    static const mdyn_real axis_z[3] = {ZERO, ZERO, ONE};
     int i;
     int rc = MDYN_OK;
     int first;

@@ -91,7 +91,7 @@ int mdyn_step(const mdyn_model *model, mdyn_fd_data *data, mdyn_integrator metho
     if (!mdyn_isfinite(dt)) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    if (!(dt > ZERO)) {
+    if (!mdyn_gt(dt, ZERO)) {
         return MDYN_ERR_BAD_ARG;
     }
     if (method == MDYN_STEP_SEMI_IMPLICIT_EULER) {

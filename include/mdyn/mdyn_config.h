@@ -31,9 +31,9 @@
 #endif
 
 /*
- * MDYN_SCALAR: the number type of every computation, `double` (default) or
- * `float`. Written as a bare word: -DMDYN_SCALAR=float. The fixed-point
- * backend will be a third value. The selection is resolved by token pasting
+ * MDYN_SCALAR: the number type of every computation: `double` (default),
+ * `float`, or `fixed` (Q16.16 in an int32_t, see mdyn_scalar.h). Written as a
+ * bare word: -DMDYN_SCALAR=fixed. The selection is resolved by token pasting
  * so that a misspelt value is a compile error rather than a silent default.
  */
 /* MISRA deviation D3 (rule 2.5, docs/MISRA.md): used only through MDYN_PASTE. */
@@ -41,6 +41,8 @@
 #define MDYN_SCALAR_KIND_double 1
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_SCALAR_KIND_float 2
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYN_SCALAR_KIND_fixed 3
 /* MISRA deviation D2 (rule 20.10, docs/MISRA.md): token pasting selects the
  * scalar type from a bare word; there is no other way in the preprocessor. */
 /* cppcheck-suppress misra-c2012-20.10 */
@@ -53,17 +55,31 @@
 
 #if MDYN_PASTE(MDYN_SCALAR_KIND_, MDYN_SCALAR) == 1
 #define MDYN_SCALAR_IS_DOUBLE 1
-/* MISRA deviation D3 (rule 2.5): public; the other build uses it. */
+/* MISRA deviation D3 (rule 2.5): public; the other builds use them. */
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_SCALAR_IS_FLOAT 0
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYN_SCALAR_IS_FIXED 0
 #elif MDYN_PASTE(MDYN_SCALAR_KIND_, MDYN_SCALAR) == 2
-/* MISRA deviation D3 (rule 2.5): public; the other build uses it. */
+/* MISRA deviation D3 (rule 2.5): public; the other builds use them. */
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_SCALAR_IS_DOUBLE 0
 #define MDYN_SCALAR_IS_FLOAT 1
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYN_SCALAR_IS_FIXED 0
+#elif MDYN_PASTE(MDYN_SCALAR_KIND_, MDYN_SCALAR) == 3
+/* MISRA deviation D3 (rule 2.5): public; the other builds use them. */
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYN_SCALAR_IS_DOUBLE 0
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYN_SCALAR_IS_FLOAT 0
+#define MDYN_SCALAR_IS_FIXED 1
 #else
-#error "MDYN_SCALAR must be double or float"
+#error "MDYN_SCALAR must be double, float or fixed"
 #endif
+
+/* MDYN_SCALAR_IS_FLOATING: double or float (IEEE arithmetic, NaN exists). */
+#define MDYN_SCALAR_IS_FLOATING (!MDYN_SCALAR_IS_FIXED)
 
 /*
  * Link-time configuration guard. The sizes of mdyn_model and the workspaces

@@ -112,6 +112,8 @@ typedef struct mdyn_model {
 
 /* Value of a limit that is not set (finite, so that the model stays checkable). */
 #define MDYN_NO_LIMIT MDYN_REAL_MAX
+/* The lower limit that is not set (-MDYN_NO_LIMIT, also a constant). */
+#define MDYN_NO_LOWER_LIMIT MDYN_REAL_LOWEST
 /* Default friction smoothing velocity (rad/s or m/s), see mdyn_friction(). */
 #define MDYN_DEFAULT_COULOMB_VELOCITY MDYN_REAL_C(1.0e-3)
 
@@ -203,7 +205,7 @@ int mdyn_model_set_friction(mdyn_model *m, int joint, mdyn_real viscous,
 
 /*
  * Sets a joint's limits: q_min <= q_max, qd_max >= 0, tau_max >= 0; use
- * MDYN_NO_LIMIT (and -MDYN_NO_LIMIT) for none. The dynamics ignore limits;
+ * MDYN_NO_LIMIT (and MDYN_NO_LOWER_LIMIT, = -MDYN_NO_LIMIT) for none. The dynamics ignore limits;
  * controllers read them. Failures: MDYN_ERR_NULL, MDYN_ERR_BAD_INDEX,
  * MDYN_ERR_NONFINITE_MODEL, MDYN_ERR_BAD_LIMITS.
  */

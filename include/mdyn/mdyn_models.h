@@ -44,7 +44,7 @@
  * mass, rotational inertia about the centre of mass as ixx ixy ixz iyy iyz
  * izz), already including every body welded to it by fixed joints.
  * coulomb_velocity 0 selects MDYN_DEFAULT_COULOMB_VELOCITY; limits use
- * MDYN_NO_LIMIT (and -MDYN_NO_LIMIT) for none.
+ * MDYN_NO_LIMIT (and MDYN_NO_LOWER_LIMIT, = -MDYN_NO_LIMIT) for none.
  */
 typedef struct mdyn_joint_desc {
     const char *name; /* joint name, for people and tools; may be NULL */

@@ -31,29 +31,139 @@
 /* Link-time configuration guard: the symbols carry the settings (mdyn_config.h). */
 #define mdyn_sincos MDYN_CORE_API(mdyn_sincos)
 
+#include <stdint.h>
+
+/* The sticky saturation flag of the fixed-point build (below); tagged so
+ * that libraries of two builds can be linked into one host program. */
+#define mdyn_fixed_overflow_flag MDYN_CORE_API(mdyn_fixed_overflow_flag)
+
 #if MDYN_SCALAR_IS_DOUBLE
 typedef double mdyn_real;
 /* A literal of type mdyn_real; usable in static initialisers. The cast
  * also rounds away excess precision (FLT_EVAL_METHOD 2, x87). */
 #define MDYN_REAL_C(x) ((mdyn_real)(x))
+#define MDYN_REAL_CE(x) MDYN_REAL_C(x)
 /* Largest finite value, used for "no limit". */
 #define MDYN_REAL_MAX MDYN_REAL_C(1.0e300)
+/* The most negative finite value (-MDYN_REAL_MAX). */
+#define MDYN_REAL_LOWEST MDYN_REAL_C(-1.0e300)
 /* Relative tolerance of the model checks (orthonormality, unit axes). */
-#define MDYN_CHECK_TOL 1.0e-9
+#define MDYN_CHECK_TOL MDYN_REAL_C(1.0e-9)
 /* Tolerance on |axis|^2 - 1 above which an axis is rejected rather than
  * renormalised (URDF files often give axes with 4-5 significant digits). */
-#define MDYN_AXIS_TOL 1.0e-6
-#else
+#define MDYN_AXIS_TOL MDYN_REAL_C(1.0e-6)
+/* The smallest positive step of the type near 1 (used by tolerances). */
+#define MDYN_REAL_EPS MDYN_REAL_C(2.220446049250313e-16)
+#elif MDYN_SCALAR_IS_FLOAT
 typedef float mdyn_real;
 /* MISRA deviation D2 (rule 20.10, docs/MISRA.md): pasting the f suffix is
  * the only way to write a float literal usable in static initialisers. */
 /* cppcheck-suppress misra-c2012-20.10 */
 #define MDYN_REAL_C(x) ((mdyn_real)(x##F))
+/* A constant expression (not a single literal) as mdyn_real, e.g. a
+ * product of cited parameters; usable in static initialisers. In the float
+ * build it rounds twice (decimal -> double -> float): within 1 ulp. */
+#define MDYN_REAL_CE(x) ((mdyn_real)(x))
 #define MDYN_REAL_MAX MDYN_REAL_C(1.0e30)
-#define MDYN_CHECK_TOL 2.0e-5F
-#define MDYN_AXIS_TOL 1.0e-5F
+#define MDYN_REAL_LOWEST MDYN_REAL_C(-1.0e30)
+#define MDYN_CHECK_TOL MDYN_REAL_C(2.0e-5)
+#define MDYN_AXIS_TOL MDYN_REAL_C(1.0e-5)
+#define MDYN_REAL_EPS MDYN_REAL_C(1.1920929e-07)
+#else
+/*
+ * The fixed-point build: Q16.16, a value x is stored as the int32_t
+ * round(x * 65536). Range [-32768, 32768 - 2^-16], step 2^-16 = 1.53e-5.
+ *
+ * Why one format: over 2,000 random states of the bundled arms within
+ * their limits, forces stay below 300 N, moments below 140 N m,
+ * accelerations below 1,500 rad/s^2 and first mass moments below 10 kg m,
+ * so 15 integer bits hold every intermediate with a margin of 100; the
+ * 16 fraction bits give gravity to 0.003 % of the largest torque. An
+ * inertia below 2^-17 kg m^2 rounds to zero (tiny wrist links); that only
+ * affects the inertial torque of the joint carrying it.
+ *
+ * Scaling and overflow, per operation (a, b and results in Q16.16):
+ *   add, sub, neg, abs   exact, saturating.
+ *   mul                  (a*b) in int64, rounded to nearest (ties up),
+ *                        saturating: |error| <= 2^-17.
+ *   madd, msub           acc +- a*b with one rounding (int64 inside).
+ *   half                 a / 2 truncated toward zero.
+ *   div, recip           int64 quotient rounded to nearest, saturating;
+ *                        the caller guarantees b != 0.
+ * Saturation clamps to MDYN_REAL_SAT_MIN / MDYN_REAL_SAT_MAX (the int32
+ * rails) and sets the sticky flag mdyn_fixed_overflow_flag. The rails are
+ * not finite values: mdyn_isfinite() is false on them, so a saturated
+ * result is refused exactly where a float build refuses infinity or NaN,
+ * and every algorithm also returns MDYN_ERR_NONFINITE_RESULT when the flag
+ * was raised during its call (an intermediate saturated and later came
+ * back into range). No operation has undefined behaviour: products are
+ * formed in int64, shifts of negative values are replaced by division by
+ * a power of two or are of unsigned values.
+ */
+#ifndef MDYN_REAL_OPAQUE
+#define MDYN_REAL_OPAQUE 0
+#endif
+#if MDYN_REAL_OPAQUE
+/* A compile-only check (make check-opaque): with mdyn_real a struct, any
+ * arithmetic, comparison, literal or cast on a real that bypasses this
+ * layer fails to compile. Not a build to run or to ship. */
+typedef struct {
+    int32_t q;
+} mdyn_real;
+#define MDYNI_FX_RAW(a) ((a).q)
+#define MDYNI_FX_MK(x) ((mdyn_real){ (int32_t)(x) })
+#else
+typedef int32_t mdyn_real;
+#define MDYNI_FX_RAW(a) (a)
+#define MDYNI_FX_MK(x) ((mdyn_real)(x))
+#endif
+#define MDYN_FIXED_FRAC_BITS 16
+#define MDYN_FIXED_ONE 65536
+#define MDYN_REAL_SAT_MAX MDYNI_FX_MK(INT32_MAX)
+#define MDYN_REAL_SAT_MIN MDYNI_FX_MK(INT32_MIN)
+/* A literal of type mdyn_real: round(x * 2^16), a constant expression
+ * usable in static initialisers. |x| must be below 32768 (the compiler's
+ * -Woverflow diagnoses a constant beyond the range). */
+#define MDYN_REAL_C(x) MDYNI_FX_MK(((x) * 65536.0) + (((x) < 0.0) ? -0.5 : 0.5))
+#define MDYN_REAL_CE(x) MDYN_REAL_C(x)
+/* Largest finite value (one step below the rail), used for "no limit". */
+#define MDYN_REAL_MAX MDYNI_FX_MK(INT32_MAX - 1)
+#define MDYN_REAL_LOWEST MDYNI_FX_MK(-(INT32_MAX - 1))
+/* Model-check tolerances in units of the type: a rotation built from
+ * Q16.16 sines and cosines is orthonormal to a few steps; URDF axes with
+ * 4-5 digits must still pass. */
+#define MDYN_CHECK_TOL MDYNI_FX_MK(8)
+#define MDYN_AXIS_TOL MDYNI_FX_MK(66)
+#define MDYN_REAL_EPS MDYNI_FX_MK(1)
+
+extern volatile int mdyn_fixed_overflow_flag;
+
+/* Clamp an int64 to the int32 range; a clamp raises the sticky flag. */
+static inline mdyn_real mdyni_fx_sat64(int64_t x)
+{
+    if (x > (int64_t)INT32_MAX) {
+        mdyn_fixed_overflow_flag = 1;
+        return MDYN_REAL_SAT_MAX;
+    }
+    if (x < (int64_t)INT32_MIN) {
+        mdyn_fixed_overflow_flag = 1;
+        return MDYN_REAL_SAT_MIN;
+    }
+    return MDYNI_FX_MK(x);
+}
+
+/* x / 2^16 rounded to nearest (ties up), as floor((x + 2^15) / 2^16).
+ * Written with an unsigned shift of a biased value: no signed shift. */
+static inline int64_t mdyni_fx_round16(int64_t x)
+{
+    /* x + 2^63 + 2^15 maps every x in [-2^63, 2^63 - 2^15) onto
+     * [0, 2^64) in order (the callers' x stay below 2^62 + 2^47). */
+    const uint64_t u = ((uint64_t)x ^ ((uint64_t)1 << 63)) + (uint64_t)32768;
+    return (int64_t)(u >> 16) - (int64_t)((uint64_t)1 << 47);
+}
 #endif
 
+#if MDYN_SCALAR_IS_FLOATING
 static inline mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return a + b; }
 static inline mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return a - b; }
 static inline mdyn_real mdyn_mul(mdyn_real a, mdyn_real b) { return a * b; }
@@ -65,10 +175,190 @@ static inline mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b) { ret
 /* a / 2, exact (a shift in fixed point) */
 static inline mdyn_real mdyn_half(mdyn_real a) { return a * MDYN_REAL_C(0.5); }
 static inline mdyn_real mdyn_abs(mdyn_real a) { return (a < MDYN_REAL_C(0.0)) ? -a : a; }
+/* a / b; the caller guarantees b != 0. Outside the hot loops only. */
+static inline mdyn_real mdyn_div(mdyn_real a, mdyn_real b) { return a / b; }
 /* 1 / a; the caller guarantees a != 0. The core's only real division. */
 static inline mdyn_real mdyn_recip(mdyn_real a) { return MDYN_REAL_C(1.0) / a; }
 /* True for every value except NaN and +-infinity. */
 static inline int mdyn_isfinite(mdyn_real a) { return isfinite(a) ? 1 : 0; }
+/* Host-side conversions (inline: firmware that does not call them pays
+ * nothing). from_double rounds to the nearest value of the type. */
+static inline mdyn_real mdyn_real_from_double(double x) { return (mdyn_real)x; }
+static inline double mdyn_real_to_double(mdyn_real a) { return (double)a; }
+/* a * n for an integer n (encoder counts). */
+static inline mdyn_real mdyn_real_from_long(long n) { return (mdyn_real)n; }
+/* The integer nearest to a (ties away from zero); the caller guarantees
+ * a is finite and within the range of long. */
+static inline long mdyn_real_round_long(mdyn_real a)
+{
+    return (long)((a >= MDYN_REAL_C(0.0)) ? (a + MDYN_REAL_C(0.5)) : (a - MDYN_REAL_C(0.5)));
+}
+#else
+#define R_ MDYNI_FX_RAW
+static inline mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) + (int64_t)R_(b)); }
+static inline mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) - (int64_t)R_(b)); }
+static inline mdyn_real mdyn_mul(mdyn_real a, mdyn_real b)
+{
+    return mdyni_fx_sat64(mdyni_fx_round16((int64_t)R_(a) * (int64_t)R_(b)));
+}
+static inline mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)R_(a)); }
+static inline mdyn_real mdyn_madd(mdyn_real acc, mdyn_real a, mdyn_real b)
+{
+    return mdyni_fx_sat64(mdyni_fx_round16(((int64_t)R_(acc) * 65536) + ((int64_t)R_(a) * (int64_t)R_(b))));
+}
+static inline mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b)
+{
+    return mdyni_fx_sat64(mdyni_fx_round16(((int64_t)R_(acc) * 65536) - ((int64_t)R_(a) * (int64_t)R_(b))));
+}
+static inline mdyn_real mdyn_half(mdyn_real a) { return MDYNI_FX_MK(R_(a) / 2); }
+static inline mdyn_real mdyn_abs(mdyn_real a)
+{
+    return mdyni_fx_sat64((R_(a) < 0) ? -(int64_t)R_(a) : (int64_t)R_(a));
+}
+static inline mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
+{
+    /* round(a * 2^16 / b): |a * 2^16| < 2^47, so the sum cannot overflow. */
+    const int64_t n = (int64_t)R_(a) * 65536;
+    const int64_t d = (int64_t)R_(b);
+    const int64_t half = ((d < 0) ? -d : d) / 2;
+    return mdyni_fx_sat64((((n < 0) == (d < 0)) ? (n + half) : (n - half)) / d);
+}
+static inline mdyn_real mdyn_recip(mdyn_real a) { return mdyn_div(MDYNI_FX_MK(MDYN_FIXED_ONE), a); }
+static inline int mdyn_isfinite(mdyn_real a)
+{
+    return ((R_(a) != INT32_MAX) && (R_(a) != INT32_MIN)) ? 1 : 0;
+}
+static inline mdyn_real mdyn_real_from_double(double x)
+{
+    /* NaN and out-of-range values saturate (NaN to the lower rail), so
+     * they stay non-finite. */
+    const double y = x * 65536.0;
+    if (!(y > -2147483648.0)) {
+        return MDYN_REAL_SAT_MIN;
+    }
+    if (y >= 2147483647.0) {
+        return MDYN_REAL_SAT_MAX;
+    }
+    return MDYNI_FX_MK((y < 0.0) ? (y - 0.5) : (y + 0.5));
+}
+static inline double mdyn_real_to_double(mdyn_real a) { return (double)R_(a) * (1.0 / 65536.0); }
+static inline mdyn_real mdyn_real_from_long(long n) { return mdyni_fx_sat64((int64_t)n * 65536); }
+static inline long mdyn_real_round_long(mdyn_real a)
+{
+    const int64_t x = (int64_t)R_(a);
+    const int64_t r = (x >= 0) ? ((x + 32768) / 65536) : -((32768 - x) / 65536);
+    return (long)r;
+}
+#endif
+
+/*
+ * Integer counts (protocol fields, encoder ticks) and reals.
+ * mdyn_real_to_count(num, den, top) = trunc(num * top / den), clamped to
+ * [0, top], for den > 0: the quantiser of MIT-mode firmware. The fixed
+ * build forms num * top in int64, so top up to 2^16 loses nothing.
+ * mdyn_real_from_count(v, top, span) = v * span / top, rounded.
+ */
+#if MDYN_SCALAR_IS_FLOATING
+static inline uint32_t mdyn_real_to_count(mdyn_real num, mdyn_real den, uint32_t top)
+{
+    const mdyn_real full = (mdyn_real)top;
+    const mdyn_real s = (num * full) / den;
+    uint32_t q;
+    if (!(s > MDYN_REAL_C(0.0))) {
+        q = 0U;
+    } else if (s >= full) {
+        q = top;
+    } else {
+        q = (uint32_t)s;
+    }
+    return q;
+}
+static inline mdyn_real mdyn_real_from_count(uint32_t v, uint32_t top, mdyn_real span)
+{
+    return ((mdyn_real)v * span) / (mdyn_real)top;
+}
+#else
+static inline uint32_t mdyn_real_to_count(mdyn_real num, mdyn_real den, uint32_t top)
+{
+    const int64_t s = ((int64_t)MDYNI_FX_RAW(num) * (int64_t)top) / (int64_t)MDYNI_FX_RAW(den);
+    uint32_t q;
+    if (s <= 0) {
+        q = 0U;
+    } else if (s >= (int64_t)top) {
+        q = top;
+    } else {
+        q = (uint32_t)s;
+    }
+    return q;
+}
+static inline mdyn_real mdyn_real_from_count(uint32_t v, uint32_t top, mdyn_real span)
+{
+    const int64_t n = (int64_t)v * (int64_t)MDYNI_FX_RAW(span);
+    const int64_t t = (int64_t)top;
+    return mdyni_fx_sat64(((n < 0) ? (n - (t / 2)) : (n + (t / 2))) / t);
+}
+#endif
+
+/* Seconds from microseconds: us * 1e-6, rounded (fixed point: to the
+ * nearest 2^-16 s = 15.3 us; beyond 32767 s it saturates). */
+static inline mdyn_real mdyn_real_from_us(uint64_t us)
+{
+#if MDYN_SCALAR_IS_FIXED
+    const uint64_t capped = (us > (uint64_t)32767000000U) ? (uint64_t)32768000000U : us;
+    return mdyni_fx_sat64((int64_t)(((capped * 65536U) + 500000U) / 1000000U));
+#else
+    return (mdyn_real)us * MDYN_REAL_C(1.0e-6);
+#endif
+}
+
+/* Comparisons (every build); a struct cannot be compared with <. */
+#if MDYN_SCALAR_IS_FIXED
+static inline int mdyn_lt(mdyn_real a, mdyn_real b) { return (R_(a) < R_(b)) ? 1 : 0; }
+static inline int mdyn_le(mdyn_real a, mdyn_real b) { return (R_(a) <= R_(b)) ? 1 : 0; }
+static inline int mdyn_eq(mdyn_real a, mdyn_real b) { return (R_(a) == R_(b)) ? 1 : 0; }
+#undef R_
+#else
+static inline int mdyn_lt(mdyn_real a, mdyn_real b) { return (a < b) ? 1 : 0; }
+static inline int mdyn_le(mdyn_real a, mdyn_real b) { return (a <= b) ? 1 : 0; }
+static inline int mdyn_eq(mdyn_real a, mdyn_real b) { return (a == b) ? 1 : 0; }
+#endif
+static inline int mdyn_gt(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a); }
+static inline int mdyn_ge(mdyn_real a, mdyn_real b) { return mdyn_le(b, a); }
+static inline mdyn_real mdyn_min(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a) ? b : a; }
+static inline mdyn_real mdyn_max(mdyn_real a, mdyn_real b) { return mdyn_lt(a, b) ? b : a; }
+
+/*
+ * Overflow scope: every public algorithm brackets its arithmetic with
+ *   const int saved = mdyn_overflow_enter();  ...  if (mdyn_overflow_leave(saved)) -> error
+ * In the fixed-point build this saves and clears the sticky flag, and
+ * leave() reports whether anything saturated in between, then merges the
+ * flags back. A call from an interrupt that preempts another call saves
+ * and restores the flag around itself, so neither loses the other's
+ * overflow (the worst case is the preempted call seeing the interrupt's
+ * overflow: a false alarm, never a missed one). Threads of a host program
+ * share the flag the same way; in float builds both are no-ops.
+ */
+static inline int mdyn_overflow_enter(void)
+{
+#if MDYN_SCALAR_IS_FIXED
+    const int saved = mdyn_fixed_overflow_flag;
+    mdyn_fixed_overflow_flag = 0;
+    return saved;
+#else
+    return 0;
+#endif
+}
+static inline int mdyn_overflow_leave(int saved)
+{
+#if MDYN_SCALAR_IS_FIXED
+    const int raised = mdyn_fixed_overflow_flag;
+    mdyn_fixed_overflow_flag = ((saved != 0) || (raised != 0)) ? 1 : 0;
+    return raised;
+#else
+    (void)saved;
+    return 0;
+#endif
+}
 
 /*
  * Sine and cosine of one angle (rad): the only transcendental function of

@@ -18,7 +18,7 @@ static int apply_row(mdyn_model *m, const mdyn_joint_desc *d)
     }
     if (rc == MDYN_OK) {
         const mdyn_real vc =
-            (d->coulomb_velocity == MDYN_REAL_C(0.0)) ? MDYN_DEFAULT_COULOMB_VELOCITY : d->coulomb_velocity;
+            mdyn_eq(d->coulomb_velocity, MDYN_REAL_C(0.0)) ? MDYN_DEFAULT_COULOMB_VELOCITY : d->coulomb_velocity;
         rc = mdyn_model_set_friction(m, idx, d->viscous, d->coulomb, vc);
     }
     if (rc == MDYN_OK) {

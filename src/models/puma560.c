@@ -35,23 +35,30 @@
 
 #define PUMA_N 6
 #define PI_2 MDYN_REAL_C(1.5707963267948966)
-#define DEG MDYN_REAL_C(0.017453292519943295)
 
-/* Motor-side parameters of one joint (Corke & Armstrong-Helouvry 1994). */
+/* Joint-side friction and limits of one joint, reflected from the motor-
+ * side parameters at compile time (in double, so that every build, fixed
+ * point included, gets them to the last bit of its type). */
 typedef struct puma_motor {
-    mdyn_real jm;     /* rotor inertia, kg m^2 */
-    mdyn_real g;      /* gear ratio (sign: direction of the motor) */
-    mdyn_real b;      /* viscous friction, N m s/rad at the motor */
-    mdyn_real tc_pos; /* Coulomb friction, positive direction, N m */
-    mdyn_real tc_neg; /* Coulomb friction, negative direction, N m */
-    mdyn_real q_min;  /* deg (Wang & Chen 1991) */
+    mdyn_real armature; /* jm g^2, kg m^2 */
+    mdyn_real viscous;  /* b g^2, N m s/rad */
+    mdyn_real coulomb;  /* (|tc+| + |tc-|) / 2 |g|, N m */
+    mdyn_real q_min;    /* rad */
     mdyn_real q_max;
 } puma_motor;
 
-static mdyn_real abs_r(mdyn_real x)
-{
-    return (x < MDYN_REAL_C(0.0)) ? -x : x;
-}
+#define ABS_D(x) (((x) < 0.0) ? -(x) : (x))
+#define DEG_D 0.017453292519943295
+/* jm: rotor inertia kg m^2; g: gear ratio (sign: motor direction); b:
+ * viscous friction N m s/rad at the motor; tcp, tcn: Coulomb friction N m
+ * at the motor in the two directions (Corke & Armstrong-Helouvry 1994);
+ * q_min, q_max: deg (Wang & Chen 1991). */
+#define PUMA_MOTOR(jm, g, b, tcp, tcn, qmin, qmax)                                                        \
+    {                                                                                                     \
+        MDYN_REAL_CE((jm) * (g) * (g)), MDYN_REAL_CE((b) * (g) * (g)),                                    \
+            MDYN_REAL_CE(0.5 * (ABS_D(tcp) + ABS_D(tcn)) * ABS_D(g)), MDYN_REAL_CE((qmin) * DEG_D),       \
+            MDYN_REAL_CE((qmax) * DEG_D)                                                                  \
+    }
 
 int mdyn_model_puma560(mdyn_model *m)
 {
@@ -72,7 +79,7 @@ int mdyn_model_puma560(mdyn_model *m)
           MDYN_REAL_C(0.539)}},
         /* link 3: d = 0.15005, a = 0.0203, alpha = -pi/2; m = 4.8; r = (-0.0203, -0.0141, 0.070);
          * I = diag(0.066, 0.086, 0.0125) published, Izz raised to 0.020 (see above) */
-        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0203), -PI_2, MDYN_REAL_C(0.15005), MDYN_REAL_C(0.0)},
+        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0203), MDYN_REAL_C(-1.5707963267948966), MDYN_REAL_C(0.15005), MDYN_REAL_C(0.0)},
          MDYN_REAL_C(4.8),
          {MDYN_REAL_C(-0.0203), MDYN_REAL_C(-0.0141), MDYN_REAL_C(0.070)},
          {MDYN_REAL_C(0.066), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.086), MDYN_REAL_C(0.0),
@@ -84,7 +91,7 @@ int mdyn_model_puma560(mdyn_model *m)
          {MDYN_REAL_C(1.8e-3), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(1.3e-3), MDYN_REAL_C(0.0),
           MDYN_REAL_C(1.8e-3)}},
         /* link 5: alpha = -pi/2; m = 0.34; r = 0; I = diag(0.3e-3, 0.4e-3, 0.3e-3) */
-        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0), -PI_2, MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)},
+        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0), MDYN_REAL_C(-1.5707963267948966), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)},
          MDYN_REAL_C(0.34),
          {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)},
          {MDYN_REAL_C(0.3e-3), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.4e-3), MDYN_REAL_C(0.0),
@@ -98,18 +105,12 @@ int mdyn_model_puma560(mdyn_model *m)
     };
     /*      Jm,      G,         B,       Tc+,       Tc-,       qlim (deg) */
     static const puma_motor motors[PUMA_N] = {
-        {MDYN_REAL_C(200e-6), MDYN_REAL_C(-62.6111), MDYN_REAL_C(1.48e-3), MDYN_REAL_C(0.395),
-         MDYN_REAL_C(-0.435), MDYN_REAL_C(-160.0), MDYN_REAL_C(160.0)},
-        {MDYN_REAL_C(200e-6), MDYN_REAL_C(107.815), MDYN_REAL_C(0.817e-3), MDYN_REAL_C(0.126),
-         MDYN_REAL_C(-0.071), MDYN_REAL_C(-45.0), MDYN_REAL_C(225.0)},
-        {MDYN_REAL_C(200e-6), MDYN_REAL_C(-53.7063), MDYN_REAL_C(1.38e-3), MDYN_REAL_C(0.132),
-         MDYN_REAL_C(-0.105), MDYN_REAL_C(-225.0), MDYN_REAL_C(45.0)},
-        {MDYN_REAL_C(33e-6), MDYN_REAL_C(76.0364), MDYN_REAL_C(71.2e-6), MDYN_REAL_C(11.2e-3),
-         MDYN_REAL_C(-16.9e-3), MDYN_REAL_C(-110.0), MDYN_REAL_C(170.0)},
-        {MDYN_REAL_C(33e-6), MDYN_REAL_C(71.923), MDYN_REAL_C(82.6e-6), MDYN_REAL_C(9.26e-3),
-         MDYN_REAL_C(-14.5e-3), MDYN_REAL_C(-100.0), MDYN_REAL_C(100.0)},
-        {MDYN_REAL_C(33e-6), MDYN_REAL_C(76.686), MDYN_REAL_C(36.7e-6), MDYN_REAL_C(3.96e-3),
-         MDYN_REAL_C(-10.5e-3), MDYN_REAL_C(-266.0), MDYN_REAL_C(266.0)},
+        PUMA_MOTOR(200e-6, -62.6111, 1.48e-3, 0.395, -0.435, -160.0, 160.0),
+        PUMA_MOTOR(200e-6, 107.815, 0.817e-3, 0.126, -0.071, -45.0, 225.0),
+        PUMA_MOTOR(200e-6, -53.7063, 1.38e-3, 0.132, -0.105, -225.0, 45.0),
+        PUMA_MOTOR(33e-6, 76.0364, 71.2e-6, 11.2e-3, -16.9e-3, -110.0, 170.0),
+        PUMA_MOTOR(33e-6, 71.923, 82.6e-6, 9.26e-3, -14.5e-3, -100.0, 100.0),
+        PUMA_MOTOR(33e-6, 76.686, 36.7e-6, 3.96e-3, -10.5e-3, -266.0, 266.0),
     };
     int rc;
     int i;
@@ -119,14 +120,12 @@ int mdyn_model_puma560(mdyn_model *m)
     rc = mdyni_models_build_dh(m, MDYN_DH_STANDARD, links, PUMA_N);
     for (i = 0; (i < PUMA_N) && (rc == MDYN_OK); ++i) {
         const puma_motor *mo = &motors[i];
-        const mdyn_real g2 = mo->g * mo->g;
-        const mdyn_real tc = MDYN_REAL_C(0.5) * (abs_r(mo->tc_pos) + abs_r(mo->tc_neg));
-        rc = mdyn_model_set_armature(m, i, mo->jm * g2);
+        rc = mdyn_model_set_armature(m, i, mo->armature);
         if (rc == MDYN_OK) {
-            rc = mdyn_model_set_friction(m, i, mo->b * g2, tc * abs_r(mo->g), MDYN_DEFAULT_COULOMB_VELOCITY);
+            rc = mdyn_model_set_friction(m, i, mo->viscous, mo->coulomb, MDYN_DEFAULT_COULOMB_VELOCITY);
         }
         if (rc == MDYN_OK) {
-            rc = mdyn_model_set_limits(m, i, mo->q_min * DEG, mo->q_max * DEG, MDYN_NO_LIMIT, MDYN_NO_LIMIT);
+            rc = mdyn_model_set_limits(m, i, mo->q_min, mo->q_max, MDYN_NO_LIMIT, MDYN_NO_LIMIT);
         }
     }
     if (rc != MDYN_OK) {

@@ -50,7 +50,7 @@ int mdyn_model_ur5e(mdyn_model *m)
          {MDYN_REAL_C(0.0), MDYN_REAL_C(-0.0018), MDYN_REAL_C(0.01634)},
          {MDYN_REAL_C(0.00165491), MDYN_REAL_C(-0.00000282), MDYN_REAL_C(-0.00000438),
           MDYN_REAL_C(0.00135962), MDYN_REAL_C(0.00010157), MDYN_REAL_C(0.00126279)}},
-        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0), -PI_2, MDYN_REAL_C(0.0997), MDYN_REAL_C(0.0)},
+        {{MDYN_JOINT_REVOLUTE, MDYN_REAL_C(0.0), MDYN_REAL_C(-1.5707963267948966), MDYN_REAL_C(0.0997), MDYN_REAL_C(0.0)},
          MDYN_REAL_C(1.3),
          {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0018), MDYN_REAL_C(0.01634)},
          {MDYN_REAL_C(0.00135617), MDYN_REAL_C(-0.00000274), MDYN_REAL_C(0.00000444), MDYN_REAL_C(0.00127827),
@@ -70,7 +70,7 @@ int mdyn_model_ur5e(mdyn_model *m)
     }
     rc = mdyni_models_build_dh(m, MDYN_DH_STANDARD, links, UR_N);
     for (i = 0; (i < UR_N) && (rc == MDYN_OK); ++i) {
-        rc = mdyn_model_set_limits(m, i, -TWO_PI, TWO_PI, PI, tau_max[i]);
+        rc = mdyn_model_set_limits(m, i, MDYN_REAL_C(-6.283185307179586), TWO_PI, PI, tau_max[i]);
     }
     if (rc != MDYN_OK) {
         mdyn_model_init(m);
