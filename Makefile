@@ -167,7 +167,7 @@ TEST_SUPPORT_OBJS := $(call obj,$(TEST_SUPPORT_SRCS))
 $(TEST_SUPPORT_OBJS): LAYER_INC := $(INC_PUBLIC) -Itests/support
 TEST_LIBS := $(if $(filter 1,$(M32)),-lcmocka,$(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka))
 
-.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m check-opaque clean coverage lint valgrind print-%
+.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m check-opaque check-opaque-tests clean coverage lint valgrind print-%
 all: libs programs
 libs: $(ALL_LIBS)
 programs: $(PROGRAM_BINS)
@@ -293,6 +293,15 @@ check-opaque:
 	for f in $(PROGRAMS_SRCS) $(PROGRAM_MAINS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PROGRAMS) -c $$f || fail=1; done; \
 	if [ $$fail != 0 ]; then echo "check-opaque: FAILED: a real is used outside the scalar layer (above)"; exit 1; fi; \
 	echo "check-opaque: $(words $(OPAQUE_SRCS)) sources compile with mdyn_real an opaque struct"
+
+# The same for the tests and examples: they convert at the boundary with
+# TR()/TD() (tests/support/test_real.h), never by a cast.
+OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(wildcard examples/*.c)
+check-opaque-tests:
+	@fail=0; \
+	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Itests/support -Itests -c $$f || fail=1; done; \
+	if [ $$fail != 0 ]; then echo "check-opaque-tests: FAILED: a real is used outside the scalar layer (above)"; exit 1; fi; \
+	echo "check-opaque-tests: $(words $(OPAQUE_TEST_SRCS)) test and example sources compile with mdyn_real an opaque struct"
 
 # Line and branch coverage by the test suite; fails below 95 % of lines or
 # 90 % of branches of the core (tools/coverage.sh).

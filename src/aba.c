@@ -142,6 +142,7 @@ static void aba_accelerations(const mdyn_model *model, mdyn_fd_data *data, mdyn_
 int mdyn_forward_dynamics(const mdyn_model *model, mdyn_fd_data *data, const mdyn_real *q,
                           const mdyn_real *qd, const mdyn_real *tau, const mdyn_real *fext, mdyn_real *qdd)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     if (rc != MDYN_OK) {
@@ -158,7 +159,7 @@ int mdyn_forward_dynamics(const mdyn_model *model, mdyn_fd_data *data, const mdy
     }
     if (rc == MDYN_OK) {
         aba_accelerations(model, data, qdd);
-        if (!mdyni_all_finite(qdd, n)) {
+        if (mdyn_overflow_since(mark) || !mdyni_all_finite(qdd, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

@@ -6,6 +6,7 @@
 int mdyn_bias(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
               mdyn_real *tau)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     if (rc != MDYN_OK) {
@@ -18,7 +19,7 @@ int mdyn_bias(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, cons
     rc = mdyni_first_nonfinite(n, q, qd, NULL, NULL, NULL);
     if (rc == MDYN_OK) {
         mdyni_rnea_core(model, data, q, qd, NULL, NULL, tau);
-        if (!mdyni_all_finite(tau, n)) {
+        if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

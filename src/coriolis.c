@@ -18,6 +18,7 @@
 int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, const mdyn_real *q,
                          const mdyn_real *qd, mdyn_real *C)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     int i;
@@ -117,7 +118,7 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
             mdyni_mat6_to_parent_add(&data->X[i], data->B[i], data->B[jt->parent]);
         }
     }
-    if (!mdyni_all_finite(C, n * n)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(C, n * n)) {
         mdyni_zero(C, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

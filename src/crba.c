@@ -7,6 +7,7 @@
 
 int mdyn_mass_matrix(const mdyn_model *model, mdyn_mass_data *data, const mdyn_real *q, mdyn_real *M)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     int i;
@@ -52,7 +53,7 @@ int mdyn_mass_matrix(const mdyn_model *model, mdyn_mass_data *data, const mdyn_r
             mdyni_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
         }
     }
-    if (!mdyni_all_finite(M, n * n)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(M, n * n)) {
         mdyni_zero(M, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

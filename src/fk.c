@@ -39,6 +39,7 @@ void mdyni_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3])
 int mdyn_fk(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int link, mdyn_real R[9],
             mdyn_real p[3])
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int path[MDYN_MAX_DOF];
     int len;
@@ -67,7 +68,7 @@ int mdyn_fk(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int li
         mdyni_joint_xform(&model->joint[j], q[j], &data->X[j]);
         mdyni_pose_step(&data->X[j], R, p);
     }
-    if (!mdyni_all_finite(R, 9) || !mdyni_all_finite(p, 3)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(R, 9) || !mdyni_all_finite(p, 3)) {
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

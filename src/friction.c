@@ -6,6 +6,7 @@
 
 int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, qd);
     int n;
     int i;
@@ -38,7 +39,7 @@ int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
         }
         tau[i] = t;
     }
-    if (!mdyni_all_finite(tau, n)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
         mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

@@ -74,6 +74,7 @@ static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, con
 
 int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, mdyn_real *tau)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     int i;
@@ -144,7 +145,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             acc[3] = mdyn_add(acc[3], mdyn_madd(h[2], mh[0], r[2]));
         }
     }
-    if (!mdyni_all_finite(tau, n)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
         mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

@@ -11,6 +11,7 @@
 int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int link,
                   const mdyn_real point[3], mdyn_real *J)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int path[MDYN_MAX_DOF];
     mdyn_real R[9];
@@ -80,7 +81,7 @@ int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, 
             }
         }
     }
-    if (!mdyni_all_finite(J, 6 * n)) {
+    if (mdyn_overflow_since(mark) || !mdyni_all_finite(J, 6 * n)) {
         mdyni_zero(J, 6 * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

@@ -80,6 +80,7 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
 int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
               const mdyn_real *qdd, const mdyn_real *fext, mdyn_real *tau)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
     int n;
     if (rc != MDYN_OK) {
@@ -92,7 +93,7 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, cons
     rc = mdyni_first_nonfinite(n, q, qd, qdd, NULL, fext);
     if (rc == MDYN_OK) {
         mdyni_rnea_core(model, data, q, qd, qdd, fext, tau);
-        if (!mdyni_all_finite(tau, n)) {
+        if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

@@ -115,7 +115,7 @@ void mdyn_sincos(mdyn_real angle, mdyn_real *s, mdyn_real *c)
  * 4.7e-6, plus 7.6e-6 for rounding the result to Q16.16: |error| <=
  * 1.3e-5, under one step of the type (tests/unit/test_scalar.c).
  */
-volatile int mdyn_fixed_overflow_flag = 0;
+volatile uint32_t mdyn_fixed_overflow_count = 0U;
 
 static const int32_t quarter_sin_q30[257] = {
     0, 6588356, 13176464, 19764076, 26350943, 32936819, 39521455, 46104602,

@@ -79,6 +79,7 @@ static int rk4_step(const mdyn_model *model, mdyn_fd_data *data, mdyn_real dt, c
 int mdyn_step(const mdyn_model *model, mdyn_fd_data *data, mdyn_integrator method, mdyn_real dt, mdyn_real *q,
               mdyn_real *qd, const mdyn_real *tau, const mdyn_real *fext)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real qn[MDYN_MAX_DOF];
     mdyn_real qdn[MDYN_MAX_DOF];
     int rc = check_model_ptr(model, data);
@@ -101,7 +102,7 @@ int mdyn_step(const mdyn_model *model, mdyn_fd_data *data, mdyn_integrator metho
     } else {
         rc = MDYN_ERR_BAD_ARG;
     }
-    if ((rc == MDYN_OK) && (!mdyni_all_finite(qn, model->n) || !mdyni_all_finite(qdn, model->n))) {
+    if ((rc == MDYN_OK) && (mdyn_overflow_since(mark) || !mdyni_all_finite(qn, model->n) || !mdyni_all_finite(qdn, model->n))) {
         rc = MDYN_ERR_NONFINITE_RESULT;
     }
     if (rc == MDYN_OK) {

@@ -33,9 +33,9 @@
 
 #include <stdint.h>
 
-/* The sticky saturation flag of the fixed-point build (below); tagged so
+/* The sticky saturation count of the fixed-point build (below); tagged so
  * that libraries of two builds can be linked into one host program. */
-#define mdyn_fixed_overflow_flag MDYN_CORE_API(mdyn_fixed_overflow_flag)
+#define mdyn_fixed_overflow_count MDYN_CORE_API(mdyn_fixed_overflow_count)
 
 #if MDYN_SCALAR_IS_DOUBLE
 typedef double mdyn_real;
@@ -91,11 +91,11 @@ typedef float mdyn_real;
  *   div, recip           int64 quotient rounded to nearest, saturating;
  *                        the caller guarantees b != 0.
  * Saturation clamps to MDYN_REAL_SAT_MIN / MDYN_REAL_SAT_MAX (the int32
- * rails) and sets the sticky flag mdyn_fixed_overflow_flag. The rails are
+ * rails) and increments the sticky count mdyn_fixed_overflow_count. The rails are
  * not finite values: mdyn_isfinite() is false on them, so a saturated
  * result is refused exactly where a float build refuses infinity or NaN,
- * and every algorithm also returns MDYN_ERR_NONFINITE_RESULT when the flag
- * was raised during its call (an intermediate saturated and later came
+ * and every algorithm also returns MDYN_ERR_NONFINITE_RESULT when the count
+ * moved during its call (an intermediate saturated and later came
  * back into range). No operation has undefined behaviour: products are
  * formed in int64, shifts of negative values are replaced by division by
  * a power of two or are of unsigned values.
@@ -136,17 +136,17 @@ typedef int32_t mdyn_real;
 #define MDYN_AXIS_TOL MDYNI_FX_MK(66)
 #define MDYN_REAL_EPS MDYNI_FX_MK(1)
 
-extern volatile int mdyn_fixed_overflow_flag;
+extern volatile uint32_t mdyn_fixed_overflow_count;
 
-/* Clamp an int64 to the int32 range; a clamp raises the sticky flag. */
+/* Clamp an int64 to the int32 range; a clamp counts as an overflow. */
 static inline mdyn_real mdyni_fx_sat64(int64_t x)
 {
     if (x > (int64_t)INT32_MAX) {
-        mdyn_fixed_overflow_flag = 1;
+        mdyn_fixed_overflow_count++;
         return MDYN_REAL_SAT_MAX;
     }
     if (x < (int64_t)INT32_MIN) {
-        mdyn_fixed_overflow_flag = 1;
+        mdyn_fixed_overflow_count++;
         return MDYN_REAL_SAT_MIN;
     }
     return MDYNI_FX_MK(x);
@@ -328,34 +328,31 @@ static inline mdyn_real mdyn_min(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a
 static inline mdyn_real mdyn_max(mdyn_real a, mdyn_real b) { return mdyn_lt(a, b) ? b : a; }
 
 /*
- * Overflow scope: every public algorithm brackets its arithmetic with
- *   const int saved = mdyn_overflow_enter();  ...  if (mdyn_overflow_leave(saved)) -> error
- * In the fixed-point build this saves and clears the sticky flag, and
- * leave() reports whether anything saturated in between, then merges the
- * flags back. A call from an interrupt that preempts another call saves
- * and restores the flag around itself, so neither loses the other's
- * overflow (the worst case is the preempted call seeing the interrupt's
- * overflow: a false alarm, never a missed one). Threads of a host program
- * share the flag the same way; in float builds both are no-ops.
+ * Overflow detection across a call: every public algorithm takes
+ *   const uint32_t mark = mdyn_overflow_mark();
+ * on entry and fails with MDYN_ERR_NONFINITE_RESULT when
+ * mdyn_overflow_since(mark) is true on exit. In the fixed-point build the
+ * mark is the count of saturations so far (mdyn_fixed_overflow_count,
+ * sticky: never reset, so a caller can take its own marks around any
+ * sequence of calls); an interrupt that preempts a call and saturates makes
+ * the preempted call fail too - a false alarm, never a missed overflow. In
+ * float builds the mark is 0 and nothing is ever reported (NaN and
+ * infinity carry the information instead).
  */
-static inline int mdyn_overflow_enter(void)
+static inline uint32_t mdyn_overflow_mark(void)
 {
 #if MDYN_SCALAR_IS_FIXED
-    const int saved = mdyn_fixed_overflow_flag;
-    mdyn_fixed_overflow_flag = 0;
-    return saved;
+    return mdyn_fixed_overflow_count;
 #else
-    return 0;
+    return 0U;
 #endif
 }
-static inline int mdyn_overflow_leave(int saved)
+static inline int mdyn_overflow_since(uint32_t mark)
 {
 #if MDYN_SCALAR_IS_FIXED
-    const int raised = mdyn_fixed_overflow_flag;
-    mdyn_fixed_overflow_flag = ((saved != 0) || (raised != 0)) ? 1 : 0;
-    return raised;
+    return (mdyn_fixed_overflow_count != mark) ? 1 : 0;
 #else
-    (void)saved;
+    (void)mark;
     return 0;
 #endif
 }

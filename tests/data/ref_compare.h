@@ -18,6 +18,7 @@
 
 #include "mdyn/mdyn.h"
 #include "ref_types.h"
+#include "test_real.h"
 
 #define REF_FLOOR 1e-6
 
@@ -50,7 +51,7 @@ static double ref_rel(const mdyn_real *a, const double *b, int n)
     double den = REF_FLOOR;
     int k;
     for (k = 0; k < n; ++k) {
-        double e = fabs((double)a[k] - b[k]);
+        double e = fabs(TD(a[k]) - b[k]);
         double s = fabs(b[k]);
         if (!(e <= num)) {
             num = e; /* NaN propagates as a failure */
@@ -86,14 +87,14 @@ static void ref_compare(const mdyn_model *m, const ref_robot *r, ref_errors *e)
         return;
     }
     for (k = 0; k < 3; ++k) {
-        point[k] = (mdyn_real)r->jac_point[k];
+        point[k] = TR(r->jac_point[k]);
     }
     for (s = 0; s < r->count && e->rc == MDYN_OK; ++s) {
         for (k = 0; k < n; ++k) {
-            q[k] = (mdyn_real)r->q[s * n + k];
-            qd[k] = (mdyn_real)r->qd[s * n + k];
-            qdd[k] = (mdyn_real)r->qdd[s * n + k];
-            tau[k] = (mdyn_real)r->tau[s * n + k];
+            q[k] = TR(r->q[s * n + k]);
+            qd[k] = TR(r->qd[s * n + k]);
+            qdd[k] = TR(r->qdd[s * n + k]);
+            tau[k] = TR(r->tau[s * n + k]);
         }
         if ((e->rc = mdyn_rnea(m, &d, q, qd, qdd, NULL, out)) != MDYN_OK) {
             break;

@@ -43,7 +43,7 @@ static void test_loads_same_dynamics_as_bundled(void **state)
         assert_true(tu_rel_err(t1, t2, 3, 1e-3) <= TU_TOL_TIGHT * 10);
     }
     /* Limits and friction come along; "inf" limits become MDYN_NO_LIMIT. */
-    assert_true(fabs((double)loaded.joint[0].tau_max - 17.0) < 1e-12);
+    assert_true(fabs(TD(loaded.joint[0].tau_max) - 17.0) < 1e-12);
     assert_true(loaded.joint[0].coulomb > 0);
 }
 

@@ -103,21 +103,21 @@ static double run_loop(double seconds, const mdyn_real *q0, int compensate)
             (void)mdyn_jointbus_send_torques(&bus, zeros);
         }
         for (j = 0; j < plant.n; ++j) {
-            const double d = fabs((double)sim.q[j] - (double)q0[j]);
+            const double d = fabs(TD(sim.q[j]) - TD(q0[j]));
             if (d > worst) worst = d;
         }
     }
     return worst;
 }
 
-static const mdyn_real panda_q0[7] = {(mdyn_real)0.3, (mdyn_real)-0.4, (mdyn_real)0.2, (mdyn_real)-2.0,
-                                      (mdyn_real)0.3, (mdyn_real)1.6, (mdyn_real)0.5};
+static const mdyn_real panda_q0[7] = {MDYN_REAL_C(0.3), MDYN_REAL_C(-0.4), MDYN_REAL_C(0.2), MDYN_REAL_C(-2.0),
+                                      MDYN_REAL_C(0.3), MDYN_REAL_C(1.6), MDYN_REAL_C(0.5)};
 
 static void test_compensated_arm_holds(void **state)
 {
     double drift;
     (void)state;
-    setup_loop("panda", panda_q0, (mdyn_real)60.0);
+    setup_loop("panda", panda_q0, MDYN_REAL_C(60.0));
     drift = run_loop(3.0, panda_q0, 1);
     print_message("panda, 3 s at 1 kHz, compensated: max drift %.5f rad\n", drift);
     assert_true(drift < 0.01);
@@ -134,8 +134,8 @@ static void test_wrong_model_drifts(void **state)
     double drift;
     int k;
     (void)state;
-    setup_loop("panda", panda_q0, (mdyn_real)60.0);
-    for (k = 0; k < 3; ++k) g[k] = (mdyn_real)(0.95 * (double)ctl_model.gravity[k]);
+    setup_loop("panda", panda_q0, MDYN_REAL_C(60.0));
+    for (k = 0; k < 3; ++k) g[k] = TR(0.95 * TD(ctl_model.gravity[k]));
     assert_int_equal(mdyn_model_set_gravity(&ctl_model, g), MDYN_OK);
     drift = run_loop(3.0, panda_q0, 1);
     print_message("panda, 3 s, controller gravity 5 %% low: drift %.4f rad\n", drift);
@@ -146,7 +146,7 @@ static void test_uncompensated_arm_falls(void **state)
 {
     double fall;
     (void)state;
-    setup_loop("panda", panda_q0, (mdyn_real)60.0);
+    setup_loop("panda", panda_q0, MDYN_REAL_C(60.0));
     fall = run_loop(1.0, panda_q0, 0);
     print_message("panda, 1 s without compensation: falls %.3f rad\n", fall);
     assert_true(fall > 0.05);
@@ -155,9 +155,9 @@ static void test_uncompensated_arm_falls(void **state)
 static void test_watchdog_and_motor_mode(void **state)
 {
     mdyn_can_frame cmd, reply;
-    mdyn_mit_command c = {0, 0, 0, 0, (mdyn_real)5.0};
+    mdyn_mit_command c = {0, 0, 0, 0, MDYN_REAL_C(5.0)};
     (void)state;
-    setup_loop("mit_arm3", NULL, (mdyn_real)18.0);
+    setup_loop("mit_arm3", NULL, MDYN_REAL_C(18.0));
     /* Out of motor mode: a command is answered but applies no torque. */
     assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_EXIT, &cmd), MDYN_OK);
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
@@ -173,7 +173,7 @@ static void test_watchdog_and_motor_mode(void **state)
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
     tt.now += 1000u;
     assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
-    assert_true(fabs((double)sim.tau[0] - 5.0) < 0.01);
+    assert_true(fabs(TD(sim.tau[0]) - 5.0) < 0.01);
     /* Commands stop: after the 25 ms watchdog the torque is zero. */
     tt.now += 30000u;
     assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);

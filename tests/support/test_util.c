@@ -35,8 +35,8 @@ static void must(int rc, const char *what)
 
 void tu_random_rotation(mdyn_real R[9])
 {
-    must(mdyn_rpy_to_matrix((mdyn_real)tu_uniform(-3.1, 3.1), (mdyn_real)tu_uniform(-1.5, 1.5),
-                            (mdyn_real)tu_uniform(-3.1, 3.1), R),
+    must(mdyn_rpy_to_matrix(TR(tu_uniform(-3.1, 3.1)), TR(tu_uniform(-1.5, 1.5)),
+                            TR(tu_uniform(-3.1, 3.1)), R),
          "rpy");
 }
 
@@ -52,29 +52,29 @@ void tu_random_inertia(mdyn_real *mass, mdyn_real com[3], mdyn_real inertia[6])
     d[1] = s[0] + s[2];
     d[2] = s[0] + s[1];
     tu_random_rotation(Rr);
-    for (k = 0; k < 9; ++k) R[k] = (double)Rr[k];
+    for (k = 0; k < 9; ++k) R[k] = TD(Rr[k]);
     for (i = 0; i < 3; ++i)
         for (j = 0; j < 3; ++j) {
             double acc = 0.0;
             for (k = 0; k < 3; ++k) acc += R[3 * i + k] * d[k] * R[3 * j + k];
             I[3 * i + j] = acc;
         }
-    *mass = (mdyn_real)tu_uniform(0.2, 3.0);
-    for (k = 0; k < 3; ++k) com[k] = (mdyn_real)tu_uniform(-0.3, 0.3);
-    inertia[0] = (mdyn_real)I[0];
-    inertia[1] = (mdyn_real)I[1];
-    inertia[2] = (mdyn_real)I[2];
-    inertia[3] = (mdyn_real)I[4];
-    inertia[4] = (mdyn_real)I[5];
-    inertia[5] = (mdyn_real)I[8];
+    *mass = TR(tu_uniform(0.2, 3.0));
+    for (k = 0; k < 3; ++k) com[k] = TR(tu_uniform(-0.3, 0.3));
+    inertia[0] = TR(I[0]);
+    inertia[1] = TR(I[1]);
+    inertia[2] = TR(I[2]);
+    inertia[3] = TR(I[4]);
+    inertia[4] = TR(I[5]);
+    inertia[5] = TR(I[8]);
 }
 
 static void random_axis(mdyn_real axis[3])
 {
     int kind = tu_randint(8);
-    axis[0] = axis[1] = axis[2] = (mdyn_real)0;
+    axis[0] = axis[1] = axis[2] = MDYN_REAL_C(0.0);
     if (kind < 6) {
-        axis[kind % 3] = (mdyn_real)((kind < 3) ? 1.0 : -1.0);
+        axis[kind % 3] = TR((kind < 3) ? 1.0 : -1.0);
     } else {
         double v[3], n2 = 0.0, inv;
         int k;
@@ -86,7 +86,7 @@ static void random_axis(mdyn_real axis[3])
             }
         } while (n2 < 0.1);
         inv = 1.0 / sqrt(n2);
-        for (k = 0; k < 3; ++k) axis[k] = (mdyn_real)(v[k] * inv);
+        for (k = 0; k < 3; ++k) axis[k] = TR(v[k] * inv);
     }
 }
 
@@ -100,23 +100,23 @@ void tu_random_model(mdyn_model *m, int n, int branched, int prismatic)
         mdyn_joint_type type =
             (prismatic && tu_randint(3) == 0) ? MDYN_JOINT_PRISMATIC : MDYN_JOINT_REVOLUTE;
         if (tu_randint(4) == 0) {
-            for (k = 0; k < 9; ++k) R[k] = (mdyn_real)((k % 4 == 0) ? 1.0 : 0.0);
+            for (k = 0; k < 9; ++k) R[k] = TR((k % 4 == 0) ? 1.0 : 0.0);
         } else {
             tu_random_rotation(R);
         }
-        for (k = 0; k < 3; ++k) p[k] = (mdyn_real)tu_uniform(-0.5, 0.5);
+        for (k = 0; k < 3; ++k) p[k] = TR(tu_uniform(-0.5, 0.5));
         random_axis(axis);
         must(mdyn_model_add_joint(m, parent, type, R, p, axis), "add_joint");
         tu_random_inertia(&mass, com, inertia);
         must(mdyn_model_set_link_inertia(m, i, mass, com, inertia), "set_link_inertia");
-        must(mdyn_model_set_armature(m, i, (mdyn_real)tu_uniform(0.0, 0.1)), "set_armature");
+        must(mdyn_model_set_armature(m, i, TR(tu_uniform(0.0, 0.1))), "set_armature");
     }
 }
 
 void tu_random_vector(mdyn_real *x, int n, double scale)
 {
     int i;
-    for (i = 0; i < n; ++i) x[i] = (mdyn_real)tu_uniform(-scale, scale);
+    for (i = 0; i < n; ++i) x[i] = TR(tu_uniform(-scale, scale));
 }
 
 static const mdyn_real identity3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
@@ -130,24 +130,24 @@ static void lecture_arm(mdyn_model *m, double m1, double m2, double l1, double l
     const double frac = distributed ? 0.5 : 1.0;
     mdyn_real p0[3] = {0, 0, 0}, p1[3], c1[3], c2[3];
     mdyn_real I1[6] = {0, 0, 0, 0, 0, 0}, I2[6] = {0, 0, 0, 0, 0, 0};
-    mdyn_real grav[3] = {0, (mdyn_real)-g, 0};
+    mdyn_real grav[3] = {0, TR(-g), 0};
     int k;
     for (k = 0; k < 3; ++k) {
-        p1[k] = (mdyn_real)(dir[k] * l1);
-        c1[k] = (mdyn_real)(dir[k] * l1 * frac);
-        c2[k] = (mdyn_real)(dir[k] * l2 * frac);
+        p1[k] = TR(dir[k] * l1);
+        c1[k] = TR(dir[k] * l1 * frac);
+        c2[k] = TR(dir[k] * l2 * frac);
     }
     if (distributed) {
         /* Thin rod along x: iyy = izz = m l^2 / 12, ixx = 0. */
-        I1[3] = I1[5] = (mdyn_real)(m1 * l1 * l1 / 12.0);
-        I2[3] = I2[5] = (mdyn_real)(m2 * l2 * l2 / 12.0);
+        I1[3] = I1[5] = TR(m1 * l1 * l1 / 12.0);
+        I2[3] = I2[5] = TR(m2 * l2 * l2 / 12.0);
     }
     mdyn_model_init(m);
     must(mdyn_model_set_gravity(m, grav), "set_gravity");
     must(mdyn_model_add_joint(m, -1, MDYN_JOINT_REVOLUTE, identity3, p0, axis_z), "add_joint");
     must(mdyn_model_add_joint(m, 0, MDYN_JOINT_REVOLUTE, identity3, p1, axis_z), "add_joint");
-    must(mdyn_model_set_link_inertia(m, 0, (mdyn_real)m1, c1, I1), "inertia");
-    must(mdyn_model_set_link_inertia(m, 1, (mdyn_real)m2, c2, I2), "inertia");
+    must(mdyn_model_set_link_inertia(m, 0, TR(m1), c1, I1), "inertia");
+    must(mdyn_model_set_link_inertia(m, 1, TR(m2), c2, I2), "inertia");
 }
 
 void tu_lecture_point_mass(mdyn_model *m, double m1, double m2, double l1, double l2,
@@ -167,8 +167,8 @@ double tu_rel_err(const mdyn_real *a, const mdyn_real *b, size_t n, double floor
     double num = 0.0, den = floor;
     size_t i;
     for (i = 0; i < n; ++i) {
-        double e = fabs((double)a[i] - (double)b[i]);
-        double s = fabs((double)b[i]);
+        double e = fabs(TD(a[i]) - TD(b[i]));
+        double s = fabs(TD(b[i]));
         if (!(e <= num)) num = e; /* NaN propagates as a failure */
         if (s > den) den = s;
     }
@@ -180,10 +180,26 @@ double tu_rel_err_d(const mdyn_real *a, const double *b, size_t n, double floor)
     double num = 0.0, den = floor;
     size_t i;
     for (i = 0; i < n; ++i) {
-        double e = fabs((double)a[i] - b[i]);
+        double e = fabs(TD(a[i]) - b[i]);
         double s = fabs(b[i]);
         if (!(e <= num)) num = e;
         if (s > den) den = s;
     }
     return num / den;
+}
+
+void tu_to_real(const double *x, mdyn_real *y, int n)
+{
+    int k;
+    for (k = 0; k < n; ++k) {
+        y[k] = TR(x[k]);
+    }
+}
+
+void tu_to_double(const mdyn_real *y, double *x, int n)
+{
+    int k;
+    for (k = 0; k < n; ++k) {
+        x[k] = TD(y[k]);
+    }
 }

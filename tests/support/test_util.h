@@ -9,16 +9,27 @@
 #include <stddef.h>
 #include <stdint.h>
 #include "mdyn/mdyn.h"
+#include "test_real.h"
 
 /* Default tolerances of the test suites, per scalar type. TU_TOL_TIGHT is
- * for algebraic identities between algorithms (rounding only). */
+ * for algebraic identities between algorithms (rounding only). Fixed point
+ * (Q16.16): one step is 1.5e-5 absolute, so relative errors of quantities
+ * of order 1 are a few 1e-5, and an identity that chains several
+ * algorithms loses a few steps more. */
 #if MDYN_SCALAR_IS_DOUBLE
 #define TU_TOL_TIGHT 1e-12
 #define TU_TOL_LOOSE 1e-9
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define TU_TOL_TIGHT 2e-4
 #define TU_TOL_LOOSE 2e-3
+#else
+#define TU_TOL_TIGHT 2e-3
+#define TU_TOL_LOOSE 1e-2
 #endif
+
+/* Arrays: y[k] = TR(x[k]), x[k] = TD(y[k]). */
+void tu_to_real(const double *x, mdyn_real *y, int n);
+void tu_to_double(const mdyn_real *y, double *x, int n);
 
 /* Seeds the generator (splitmix64); every suite seeds explicitly. */
 void tu_seed(uint64_t seed);

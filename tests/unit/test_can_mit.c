@@ -94,7 +94,7 @@ static void test_command_clamped(void **state)
     assert_int_equal(mask, MDYN_MIT_CLAMP_P | MDYN_MIT_CLAMP_V | MDYN_MIT_CLAMP_KP | MDYN_MIT_CLAMP_KD |
                                MDYN_MIT_CLAMP_T);
     /* Exactly at the limits is not clamping. */
-    c.p = (mdyn_real)12.5;
+    c.p = MDYN_REAL_C(12.5);
     c.v = -65;
     c.kp = 0;
     c.kd = 5;
@@ -112,9 +112,9 @@ static void test_command_nonfinite(void **state)
     int b;
     int field;
     (void)state;
-    bad[0] = (mdyn_real)NAN;
-    bad[1] = (mdyn_real)INFINITY;
-    bad[2] = -(mdyn_real)INFINITY;
+    bad[0] = tu_nan();
+    bad[1] = tu_inf();
+    bad[2] = -tu_inf();
     for (b = 0; b < 3; ++b) {
         for (field = 0; field < 5; ++field) {
             mdyn_mit_command c = {0, 0, 0, 0, 0};
@@ -148,7 +148,7 @@ static void test_command_errors(void **state)
     bad.t_min = bad.t_max;
     assert_int_equal(mdyn_mit_encode_command(&bad, 1, &c, &f, NULL), MDYN_ERR_CAN_BAD_CONFIG);
     bad = *range_of("dm4310");
-    bad.kd_max = (mdyn_real)NAN;
+    bad.kd_max = tu_nan();
     assert_int_equal(mdyn_mit_range_check(&bad), MDYN_ERR_CAN_BAD_CONFIG);
     bad = *range_of("dm4310");
     bad.p_min = 1;
@@ -215,9 +215,9 @@ static void test_reply_original(void **state)
     assert_int_equal(r.p_raw, 0x8000);
     assert_int_equal(r.v_raw, 0x800);
     assert_int_equal(r.t_raw, 0x800);
-    expect_near((double)r.p, 0.000190737773708705, TOL, "p");
-    expect_near((double)r.v, 0.0158730158730123, TOL, "v");
-    expect_near((double)r.t, 0.0043956043956044, TOL, "t");
+    expect_near(TD(r.p), 0.000190737773708705, TOL, "p");
+    expect_near(TD(r.v), 0.0158730158730123, TOL, "v");
+    expect_near(TD(r.t), 0.0043956043956044, TOL, "t");
     f = tc_frame(0, 7, b);
     assert_int_equal(mdyn_mit_decode_reply(range_of("mit-original"), MDYN_MIT_REPLY_ORIGINAL, &f, &r),
                      MDYN_OK);
@@ -246,9 +246,9 @@ static void test_reply_damiao(void **state)
     assert_int_equal(r.has_temperatures, 1);
     assert_int_equal(r.temp_mos, 40);
     assert_int_equal(r.temp_rotor, 45);
-    expect_near((double)r.p, -0.000190737773708705, TOL, "p");
-    expect_near((double)r.v, -0.0073260073260073, TOL, "v");
-    expect_near((double)r.t, -0.0024420024420024, TOL, "t");
+    expect_near(TD(r.p), -0.000190737773708705, TOL, "p");
+    expect_near(TD(r.v), -0.0073260073260073, TOL, "v");
+    expect_near(TD(r.t), -0.0024420024420024, TOL, "t");
 }
 
 /* Every malformed-reply path: the output is never touched. */
@@ -348,19 +348,19 @@ static void test_round_trips(void **state)
             mdyn_mit_reply back;
             mdyn_can_frame f;
             uint32_t mask = 1;
-            c.p = (mdyn_real)tu_uniform((double)r->p_min, (double)r->p_max);
-            c.v = (mdyn_real)tu_uniform((double)r->v_min, (double)r->v_max);
-            c.kp = (mdyn_real)tu_uniform((double)r->kp_min, (double)r->kp_max);
-            c.kd = (mdyn_real)tu_uniform((double)r->kd_min, (double)r->kd_max);
-            c.t = (mdyn_real)tu_uniform((double)r->t_min, (double)r->t_max);
+            c.p = TR(tu_uniform(TD(r->p_min), TD(r->p_max)));
+            c.v = TR(tu_uniform(TD(r->v_min), TD(r->v_max)));
+            c.kp = TR(tu_uniform(TD(r->kp_min), TD(r->kp_max)));
+            c.kd = TR(tu_uniform(TD(r->kd_min), TD(r->kd_max)));
+            c.t = TR(tu_uniform(TD(r->t_min), TD(r->t_max)));
             assert_int_equal(mdyn_mit_encode_command(r, 5, &c, &f, &mask), MDYN_OK);
             assert_int_equal(mask, 0);
             assert_int_equal(mdyn_mit_decode_command(r, &f, &d), MDYN_OK);
-            expect_within_quantum((double)d.p, (double)c.p, (double)r->p_min, (double)r->p_max, 16, "p");
-            expect_within_quantum((double)d.v, (double)c.v, (double)r->v_min, (double)r->v_max, 12, "v");
-            expect_within_quantum((double)d.kp, (double)c.kp, (double)r->kp_min, (double)r->kp_max, 12, "kp");
-            expect_within_quantum((double)d.kd, (double)c.kd, (double)r->kd_min, (double)r->kd_max, 12, "kd");
-            expect_within_quantum((double)d.t, (double)c.t, (double)r->t_min, (double)r->t_max, 12, "t");
+            expect_within_quantum(TD(d.p), TD(c.p), TD(r->p_min), TD(r->p_max), 16, "p");
+            expect_within_quantum(TD(d.v), TD(c.v), TD(r->v_min), TD(r->v_max), 12, "v");
+            expect_within_quantum(TD(d.kp), TD(c.kp), TD(r->kp_min), TD(r->kp_max), 12, "kp");
+            expect_within_quantum(TD(d.kd), TD(c.kd), TD(r->kd_min), TD(r->kd_max), 12, "kd");
+            expect_within_quantum(TD(d.t), TD(c.t), TD(r->t_min), TD(r->t_max), 12, "t");
             memset(&rep, 0, sizeof rep);
             rep.motor_id = (uint8_t)(1 + (k % 15));
             rep.error = (uint8_t)(k % 16);
@@ -382,11 +382,11 @@ static void test_round_trips(void **state)
                 assert_int_equal(back.has_voltage, rep.has_voltage);
                 assert_int_equal(f.len, rep.has_voltage ? 7 : 6);
             }
-            expect_within_quantum((double)back.p, (double)c.p, (double)r->p_min, (double)r->p_max, 16,
+            expect_within_quantum(TD(back.p), TD(c.p), TD(r->p_min), TD(r->p_max), 16,
                                   "reply p");
-            expect_within_quantum((double)back.v, (double)c.v, (double)r->v_min, (double)r->v_max, 12,
+            expect_within_quantum(TD(back.v), TD(c.v), TD(r->v_min), TD(r->v_max), 12,
                                   "reply v");
-            expect_within_quantum((double)back.t, (double)c.t, (double)r->t_min, (double)r->t_max, 12,
+            expect_within_quantum(TD(back.t), TD(c.t), TD(r->t_min), TD(r->t_max), 12,
                                   "reply t");
         }
     }
@@ -408,13 +408,13 @@ static void test_encode_reply_errors(void **state)
     assert_int_equal(mdyn_mit_encode_reply(r, 7, 1, &rep, &f), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 0x800, &rep, &f),
                      MDYN_ERR_CAN_BAD_FRAME);
-    rep.v = (mdyn_real)NAN;
+    rep.v = tu_nan();
     assert_int_equal(mdyn_mit_encode_reply(r, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_mit_encode_reply(NULL, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_NULL);
     {
         mdyn_mit_range bad = *r;
         rep.v = 0;
-        bad.p_max = (mdyn_real)INFINITY;
+        bad.p_max = tu_inf();
         assert_int_equal(mdyn_mit_encode_reply(&bad, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f),
                          MDYN_ERR_CAN_BAD_CONFIG);
     }
@@ -438,7 +438,7 @@ static void test_quantize(void **state)
     assert_int_equal(mdyn_mit_quantize(0, -1, 1, 0, &u, NULL), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_mit_quantize(0, -1, 1, 17, &u, NULL), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_mit_quantize(0, 1, 1, 8, &u, NULL), MDYN_ERR_BAD_ARG);
-    assert_int_equal(mdyn_mit_quantize((mdyn_real)NAN, -1, 1, 8, &u, NULL), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_mit_quantize(tu_nan(), -1, 1, 8, &u, NULL), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_mit_quantize(0, -1, 1, 8, NULL, NULL), MDYN_ERR_NULL);
     /* Bits out of range decode to min; high bits of u are ignored. */
     expect_near((double)mdyn_mit_dequantize(3, -1, 1, 0), -1.0, 0, "bits 0");
@@ -457,23 +457,23 @@ static void test_range_table(void **state)
     (void)state;
     r = mdyn_mit_find_range(NULL, 0, "ak80-6");
     assert_non_null(r);
-    expect_near((double)r->v_max, 76, 0, "ak80-6 V");
-    expect_near((double)r->t_max, 12, 0, "ak80-6 T");
+    expect_near(TD(r->v_max), 76, 0, "ak80-6 V");
+    expect_near(TD(r->t_max), 12, 0, "ak80-6 T");
     r = mdyn_mit_find_range(NULL, 0, "ak80-9");
-    expect_near((double)r->v_max, 50, 0, "ak80-9 V");
-    expect_near((double)r->t_max, 18, 0, "ak80-9 T");
+    expect_near(TD(r->v_max), 50, 0, "ak80-9 V");
+    expect_near(TD(r->t_max), 18, 0, "ak80-9 T");
     r = mdyn_mit_find_range(NULL, 0, "ak80-9-v2");
-    expect_near((double)r->v_max, 25.64, 1e-5, "ak80-9 V2 V");
+    expect_near(TD(r->v_max), 25.64, 1e-5, "ak80-9 V2 V");
     r = mdyn_mit_find_range(NULL, 0, "ak60-6");
-    expect_near((double)r->t_max, 15, 0, "ak60-6 T");
+    expect_near(TD(r->t_max), 15, 0, "ak60-6 T");
     r = mdyn_mit_find_range(NULL, 0, "dm4310");
-    expect_near((double)r->v_min, -30, 0, "dm4310 V");
-    expect_near((double)r->t_min, -10, 0, "dm4310 T");
+    expect_near(TD(r->v_min), -30, 0, "dm4310 V");
+    expect_near(TD(r->t_min), -10, 0, "dm4310 T");
     r = mdyn_mit_find_range(NULL, 0, "mit-original");
-    expect_near((double)r->v_max, 65, 0, "original V");
-    expect_near((double)r->kp_max, 500, 0, "KP");
-    expect_near((double)r->kd_max, 5, 0, "KD");
-    expect_near((double)r->p_max, 12.5, 0, "P");
+    expect_near(TD(r->v_max), 65, 0, "original V");
+    expect_near(TD(r->kp_max), 500, 0, "KP");
+    expect_near(TD(r->kd_max), 5, 0, "KD");
+    expect_near(TD(r->p_max), 12.5, 0, "P");
     assert_null(mdyn_mit_find_range(NULL, 0, "ak80"));
     assert_null(mdyn_mit_find_range(NULL, 0, "ak80-66"));
     assert_null(mdyn_mit_find_range(NULL, 0, ""));
@@ -484,7 +484,7 @@ static void test_range_table(void **state)
     assert_ptr_equal(r, &user[1].range);
     r = mdyn_mit_find_range(user, 2, "dm4310");
     assert_non_null(r);
-    expect_near((double)r->v_max, 30, 0, "fallback to built-in");
+    expect_near(TD(r->v_max), 30, 0, "fallback to built-in");
 }
 
 int main(void)

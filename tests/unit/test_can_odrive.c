@@ -69,20 +69,20 @@ static void test_set_input_torque(void **state)
     mdyn_can_frame f;
     mdyn_real t = 0;
     (void)state;
-    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, (mdyn_real)1.5, &f), MDYN_OK);
+    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, MDYN_REAL_C(1.5), &f), MDYN_OK);
     tc_expect_frame(&f, 0x6E, 0, 4, w1, "torque 1.5");
     assert_int_equal(mdyn_odrive_decode_set_input_torque(&f, &t), MDYN_OK);
-    assert_true(t == (mdyn_real)1.5);
-    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, (mdyn_real)-2.25, &f), MDYN_OK);
+    assert_true(t == MDYN_REAL_C(1.5));
+    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, MDYN_REAL_C(-2.25), &f), MDYN_OK);
     tc_expect_frame(&f, 0x6E, 0, 4, w2, "torque -2.25");
-    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, (mdyn_real)0.1, &f), MDYN_OK);
+    assert_int_equal(mdyn_odrive_encode_set_input_torque(3, MDYN_REAL_C(0.1), &f), MDYN_OK);
     tc_expect_frame(&f, 0x6E, 0, 4, w3, "torque 0.1");
     /* Nothing is encoded for non-finite or out-of-range torques, or node 64. */
     memset(&f, 0x77, sizeof f);
     {
         mdyn_can_frame before = f;
-        assert_int_equal(mdyn_odrive_encode_set_input_torque(3, (mdyn_real)NAN, &f), MDYN_ERR_NONFINITE_ARG);
-        assert_int_equal(mdyn_odrive_encode_set_input_torque(3, (mdyn_real)INFINITY, &f),
+        assert_int_equal(mdyn_odrive_encode_set_input_torque(3, tu_nan(), &f), MDYN_ERR_NONFINITE_ARG);
+        assert_int_equal(mdyn_odrive_encode_set_input_torque(3, tu_inf(), &f),
                          MDYN_ERR_NONFINITE_ARG);
 #if MDYN_SCALAR_IS_DOUBLE
         assert_int_equal(mdyn_odrive_encode_set_input_torque(3, 1e39, &f), MDYN_ERR_CAN_BAD_VALUE);
@@ -153,8 +153,8 @@ static void test_feedback(void **state)
     (void)state;
     assert_int_equal(mdyn_odrive_decode_encoder_estimates(&f, &p, &v), MDYN_OK);
     assert_true(p == 1);
-    assert_true(v == (mdyn_real)-0.5);
-    assert_int_equal(mdyn_odrive_encode_encoder_estimates(2, 1, (mdyn_real)-0.5, &g), MDYN_OK);
+    assert_true(v == MDYN_REAL_C(-0.5));
+    assert_int_equal(mdyn_odrive_encode_encoder_estimates(2, 1, MDYN_REAL_C(-0.5), &g), MDYN_OK);
     tc_expect_frame(&g, 0x49, 0, 8, we, "estimates");
     f = tc_frame(0x41, 8, wh);
     assert_int_equal(mdyn_odrive_decode_heartbeat(&f, &hb), MDYN_OK);
@@ -232,8 +232,8 @@ static void test_malformed(void **state)
     hb.axis_state = 16;
     assert_int_equal(mdyn_odrive_encode_heartbeat(1, &hb, &f), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_odrive_encode_heartbeat(1, NULL, &f), MDYN_ERR_NULL);
-    assert_int_equal(mdyn_odrive_encode_encoder_estimates(1, (mdyn_real)NAN, 0, &f), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_odrive_encode_encoder_estimates(1, 0, (mdyn_real)NAN, &f), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_odrive_encode_encoder_estimates(1, tu_nan(), 0, &f), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_odrive_encode_encoder_estimates(1, 0, tu_nan(), &f), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_odrive_encode_encoder_estimates(64, 0, 0, &f), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_odrive_decode_encoder_estimates(NULL, &p, &v), MDYN_ERR_NULL);
     assert_int_equal(mdyn_odrive_decode_heartbeat(NULL, &hb), MDYN_ERR_NULL);
@@ -248,25 +248,25 @@ static void test_f32_special(void **state)
     uint8_t b[4];
     mdyn_real x = 0;
     (void)state;
-    assert_int_equal(mdyn_can_put_f32le((mdyn_real)FLT_MAX, b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(TR(FLT_MAX), b), MDYN_OK);
     assert_int_equal(le32(b), 0x7F7FFFFF);
-    assert_int_equal(mdyn_can_put_f32le(-(mdyn_real)0.0, b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(-MDYN_REAL_C(0.0), b), MDYN_OK);
     assert_int_equal(le32(b), 0x80000000u);
     assert_int_equal(mdyn_can_put_f32le(0, b), MDYN_OK);
     assert_int_equal(le32(b), 0);
-    assert_int_equal(mdyn_can_put_f32le((mdyn_real)FLT_MIN, b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(TR(FLT_MIN), b), MDYN_OK);
     assert_int_equal(le32(b), 0x00800000);
-    assert_int_equal(mdyn_can_put_f32le((mdyn_real)1e-40, b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(MDYN_REAL_C(1e-40), b), MDYN_OK);
     assert_int_equal(le32(b), 0x000116C2);
     b[0] = 1;
     b[1] = 0;
     b[2] = 0;
     b[3] = 0;
     assert_int_equal(mdyn_can_get_f32le(b, &x), MDYN_OK);
-    assert_true(x == (mdyn_real)ldexp(1.0, -149));
+    assert_true(x == TR(ldexp(1.0, -149)));
     assert_int_equal(mdyn_can_put_f32le(x, b), MDYN_OK);
     assert_int_equal(le32(b), 1);
-    assert_int_equal(mdyn_can_put_f32le((mdyn_real)NAN, b), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_can_put_f32le(tu_nan(), b), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_can_put_f32le(0, NULL), MDYN_ERR_NULL);
     assert_int_equal(mdyn_can_get_f32le(NULL, &x), MDYN_ERR_NULL);
     assert_int_equal(mdyn_can_get_f32le(b, NULL), MDYN_ERR_NULL);
@@ -301,7 +301,7 @@ static void test_f32_random(void **state)
             continue;
         }
         assert_int_equal(rc, MDYN_OK);
-        assert_true((double)x == (double)ref);
+        assert_true(TD(x) == TD(ref));
         assert_int_equal(mdyn_can_put_f32le(x, c), MDYN_OK);
         assert_int_equal(le32(c), u);
     }
@@ -312,8 +312,8 @@ static void test_f32_random(void **state)
         if (fabs(x) > (double)FLT_MAX) {
             continue;
         }
-        assert_int_equal(mdyn_can_put_f32le((mdyn_real)x, b), MDYN_OK);
-        assert_int_equal(le32(b), ref_bits((double)(mdyn_real)x));
+        assert_int_equal(mdyn_can_put_f32le(TR(x), b), MDYN_OK);
+        assert_int_equal(le32(b), ref_bits(TD(TR(x))));
     }
 }
 

@@ -43,9 +43,9 @@ static mdyn_real bad[NBAD];
 
 static void init_bad(void)
 {
-    bad[0] = (mdyn_real)NAN;
-    bad[1] = (mdyn_real)INFINITY;
-    bad[2] = -(mdyn_real)INFINITY;
+    bad[0] = tu_nan();
+    bad[1] = tu_inf();
+    bad[2] = -tu_inf();
 }
 
 /* Fails printing a context string when rc != expected. */
@@ -85,7 +85,7 @@ static int all_zero(const mdyn_real *x, int n)
 
 static void fill(mdyn_real *x, int n, double v)
 {
-    for (int i = 0; i < n; ++i) x[i] = (mdyn_real)v;
+    for (int i = 0; i < n; ++i) x[i] = TR(v);
 }
 
 /* A valid model exercising every field: branched, prismatic joints,
@@ -154,12 +154,12 @@ static int joint_fields(mdyn_model *m, int j, mdyn_real **f, const char **name)
 static void set_inertia6(mdyn_real *dst, double xx, double xy, double xz, double yy, double yz,
                          double zz)
 {
-    dst[0] = (mdyn_real)xx;
-    dst[1] = (mdyn_real)xy;
-    dst[2] = (mdyn_real)xz;
-    dst[3] = (mdyn_real)yy;
-    dst[4] = (mdyn_real)yz;
-    dst[5] = (mdyn_real)zz;
+    dst[0] = TR(xx);
+    dst[1] = TR(xy);
+    dst[2] = TR(xz);
+    dst[3] = TR(yy);
+    dst[4] = TR(yz);
+    dst[5] = TR(zz);
 }
 
 static void test_check_valid_and_counts(void **state)
@@ -376,12 +376,12 @@ static void test_add_joint_errors(void **state)
                 "zero axis");
     {
         /* |a|^2 - 1 = +-4 MDYN_AXIS_TOL: beyond the renormalisation tolerance */
-        const mdyn_real hi = (mdyn_real)(1.0 + 2.0 * (double)MDYN_AXIS_TOL);
-        const mdyn_real lo = (mdyn_real)(1.0 - 2.0 * (double)MDYN_AXIS_TOL);
+        const mdyn_real hi = TR(1.0 + 2.0 * (double)MDYN_AXIS_TOL);
+        const mdyn_real lo = TR(1.0 - 2.0 * (double)MDYN_AXIS_TOL);
         const mdyn_real a2[3] = {0, 0, 2};
         const mdyn_real ah[3] = {0, 0, hi};
         const mdyn_real al[3] = {lo, 0, 0};
-        const mdyn_real ag[3] = {(mdyn_real)(0.6 * (double)hi), 0, (mdyn_real)(0.8 * (double)hi)};
+        const mdyn_real ag[3] = {TR(0.6 * TD(hi)), 0, TR(0.8 * TD(hi))};
         EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, R, p, a2), MDYN_ERR_BAD_AXIS,
                     "axis 2z");
         EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_PRISMATIC, R, p, ah), MDYN_ERR_BAD_AXIS,
@@ -964,12 +964,12 @@ static void test_alg_nonfinite_inputs(void **state)
                                   alg_name[alg], kinds[kd].name, k, (double)bad[b], meth);
                         if (alg_torque(alg) && !all_zero(g_out, N_DYN)) {
                             print_error("%s: torque output not zeroed after %s[%d] = %g\n",
-                                        alg_name[alg], kinds[kd].name, k, (double)bad[b]);
+                                        alg_name[alg], kinds[kd].name, k, TD(bad[b]));
                             fail();
                         }
                         if (alg == A_STEP && g_step_changed) {
                             print_error("step changed q/qd after %s[%d] = %g\n", kinds[kd].name, k,
-                                        (double)bad[b]);
+                                        TD(bad[b]));
                             fail();
                         }
                     }
@@ -1001,12 +1001,12 @@ static void test_step_bad_args(void **state)
         in.method = (mdyn_integrator)meth;
         for (int t = 0; t < 3; ++t) {
             in.dt = dts[t];
-            EXPECT_RC(run_alg(A_STEP, &g_dyn, &in), MDYN_ERR_BAD_ARG, "dt %g", (double)dts[t]);
+            EXPECT_RC(run_alg(A_STEP, &g_dyn, &in), MDYN_ERR_BAD_ARG, "dt %g", TD(dts[t]));
             assert_false(g_step_changed);
         }
         for (int b = 0; b < 2; ++b) { /* NaN, +inf */
             in.dt = bad[b];
-            EXPECT_RC(run_alg(A_STEP, &g_dyn, &in), MDYN_ERR_NONFINITE_ARG, "dt %g", (double)bad[b]);
+            EXPECT_RC(run_alg(A_STEP, &g_dyn, &in), MDYN_ERR_NONFINITE_ARG, "dt %g", TD(bad[b]));
             assert_false(g_step_changed);
         }
     }
@@ -1116,7 +1116,7 @@ static void test_overflow(void **state)
                       alg_name[alg], what, meth);
             if (alg_torque(alg) && !all_zero(g_out, 3)) {
                 print_error("%s: torque output not zeroed after overflow: %g %g %g\n", alg_name[alg],
-                            (double)g_out[0], (double)g_out[1], (double)g_out[2]);
+                            TD(g_out[0]), TD(g_out[1]), TD(g_out[2]));
                 fail();
             }
             if (alg == A_STEP) assert_false(g_step_changed);

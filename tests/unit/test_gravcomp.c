@@ -44,8 +44,8 @@ static void motors_on_send(void *peer, const mdyn_can_frame *f, test_transport *
             mdyn_can_frame out;
             memset(&r, 0, sizeof r);
             r.motor_id = (uint8_t)k;
-            r.p = (mdyn_real)m->q[k];
-            r.v = (mdyn_real)m->qd[k];
+            r.p = TR(m->q[k]);
+            r.v = TR(m->qd[k]);
             r.t = 0;
             assert_int_equal(mdyn_mit_encode_reply(m->range, MDYN_MIT_REPLY_ORIGINAL, 0, &r, &out), MDYN_OK);
             test_transport_push(t, &out); /* stamped with the transport's clock */
@@ -67,8 +67,8 @@ static double commanded_torque(int k, double *kd)
 {
     mdyn_mit_command cmd;
     assert_int_equal(mdyn_mit_decode_command(motor.range, &motor.last_cmd[k], &cmd), MDYN_OK);
-    if (kd != NULL) *kd = (double)cmd.kd;
-    return (double)cmd.t;
+    if (kd != NULL) *kd = TD(cmd.kd);
+    return TD(cmd.t);
 }
 
 /* One MIT torque quantum of the range: (t_max - t_min) / 4095. */
@@ -103,7 +103,7 @@ static void setup_arm(const mdyn_gravcomp_config *cfg)
         assert_int_equal(mdyn_can_joint_config_default(&joints[j], MDYN_CAN_PROTO_MIT, (uint32_t)(j + 1)), MDYN_OK);
         joints[j].mit_range = *motor.range;
         joints[j].stale_after_us = 20000u;
-        joints[j].torque_limit = (mdyn_real)17.0;
+        joints[j].torque_limit = MDYN_REAL_C(17.0);
     }
     assert_int_equal(mdyn_jointbus_init(&bus, joints, NJ, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, cfg), MDYN_OK);
@@ -126,7 +126,7 @@ static void reference_gravity(double out[NJ])
     mdyn_real g[NJ];
     int j;
     assert_int_equal(mdyn_gravity(&model, &ref_data, q_used, g), MDYN_OK);
-    for (j = 0; j < NJ; ++j) out[j] = (double)g[j];
+    for (j = 0; j < NJ; ++j) out[j] = TD(g[j]);
 }
 
 static mdyn_gravcomp_config default_config(void)
@@ -168,19 +168,19 @@ static void test_torque_limit_and_slew(void **state)
     mdyn_gravcomp_config cfg = default_config();
     double g[NJ];
     (void)state;
-    cfg.torque_slew = (mdyn_real)100.0; /* 0.1 N m per 1 ms cycle */
+    cfg.torque_slew = MDYN_REAL_C(100.0); /* 0.1 N m per 1 ms cycle */
     cfg.ramp_after_fault = 1;
     setup_arm(&cfg);
-    assert_int_equal(mdyn_model_set_limits(&model, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, (mdyn_real)1.5),
+    assert_int_equal(mdyn_model_set_limits(&model, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_REAL_C(1.5)),
                      MDYN_OK);
     (void)cycle(1000);
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     /* First cycles after the fault ramp up from zero by 0.1 N m per cycle. */
     assert_int_equal(cycle(1000), MDYN_OK);
-    assert_true(fabs((double)gc.tau_last[0]) <= 0.1 * (1 + 1e-5)); /* float: dt rounds */
-    assert_true(fabs((double)gc.tau_last[1]) <= 0.1 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0])) <= 0.1 * (1 + 1e-5)); /* float: dt rounds */
+    assert_true(fabs(TD(gc.tau_last[1])) <= 0.1 * (1 + 1e-5));
     assert_int_equal(cycle(1000), MDYN_OK);
-    assert_true(fabs((double)gc.tau_last[0]) <= 0.2 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0])) <= 0.2 * (1 + 1e-5));
     /* After enough cycles: joint 0 sits at its 1.5 N m limit, joint 1 at G. */
     for (int i = 0; i < 200; ++i) assert_int_equal(cycle(1000), MDYN_OK);
     reference_gravity(g);
@@ -273,7 +273,7 @@ static void test_nonfinite_guard(void **state)
      * before any torque is computed from it. */
     tt.now += 1000u;
     pump();
-    bus.joint[0].position = (mdyn_real)NAN;
+    bus.joint[0].position = tu_nan();
     assert_int_equal(mdyn_gravcomp_step(&gc, tt.now), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
     assert_true(fabs(commanded_torque(1, NULL)) <= t_quantum());
     /* A model whose gravity overflows: the computed torque is refused. */
@@ -282,8 +282,8 @@ static void test_nonfinite_guard(void **state)
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     {
         /* m g |c| = (MAX / 10) 1e5 1e5 overflows in double and float. */
-        const mdyn_real huge_g[3] = {0, (mdyn_real)-1e5, 0};
-        const mdyn_real com[3] = {(mdyn_real)1e5, 0, 0};
+        const mdyn_real huge_g[3] = {0, MDYN_REAL_C(-1e5), 0};
+        const mdyn_real com[3] = {MDYN_REAL_C(1e5), 0, 0};
         const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
         assert_int_equal(mdyn_model_set_gravity(&model, huge_g), MDYN_OK);
         assert_int_equal(mdyn_model_set_payload(&model, 1, MDYN_REAL_MAX / 10, com, I0), MDYN_OK);
@@ -298,7 +298,7 @@ static void test_damping_safe_command(void **state)
     mdyn_gravcomp_config cfg = default_config();
     double kd;
     (void)state;
-    cfg.safe_damping = (mdyn_real)2.0;
+    cfg.safe_damping = MDYN_REAL_C(2.0);
     setup_arm(&cfg);
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
     /* kd at the motor = 2 / g^2 = 2 (gear 1); t = 0. */
@@ -309,14 +309,14 @@ static void test_damping_safe_command(void **state)
 static void test_limit_spring_and_payload(void **state)
 {
     mdyn_gravcomp_config cfg = default_config();
-    const mdyn_real com[3] = {0, (mdyn_real)-0.4, 0};
+    const mdyn_real com[3] = {0, MDYN_REAL_C(-0.4), 0};
     const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
     double g[NJ];
     (void)state;
-    cfg.limit_margin = (mdyn_real)0.1;
-    cfg.limit_stiffness = (mdyn_real)10.0;
+    cfg.limit_margin = MDYN_REAL_C(0.1);
+    cfg.limit_stiffness = MDYN_REAL_C(10.0);
     setup_arm(&cfg);
-    assert_int_equal(mdyn_model_set_limits(&model, 1, (mdyn_real)-0.2, (mdyn_real)0.2, MDYN_NO_LIMIT, MDYN_NO_LIMIT),
+    assert_int_equal(mdyn_model_set_limits(&model, 1, MDYN_REAL_C(-0.2), MDYN_REAL_C(0.2), MDYN_NO_LIMIT, MDYN_NO_LIMIT),
                      MDYN_OK);
     (void)cycle(1000);
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
@@ -326,11 +326,11 @@ static void test_limit_spring_and_payload(void **state)
     assert_int_equal(cycle(1000), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     reference_gravity(g);
-    assert_true(fabs(commanded_torque(2, NULL) - (g[1] + 10.0 * (-0.1 - (double)q_used[1]))) <=
+    assert_true(fabs(commanded_torque(2, NULL) - (g[1] + 10.0 * (-0.1 - TD(q_used[1])))) <=
                 t_quantum());
     /* Inside the limits: no spring. A payload on link 1 changes G. */
     motor.q[2] = 0.0;
-    assert_int_equal(mdyn_gravcomp_set_payload(&gc, 1, (mdyn_real)0.3, com, I0), MDYN_OK);
+    assert_int_equal(mdyn_gravcomp_set_payload(&gc, 1, MDYN_REAL_C(0.3), com, I0), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     assert_int_equal(cycle(1000), MDYN_OK);
     reference_gravity(g); /* the model now carries the payload */
@@ -344,7 +344,7 @@ static void test_no_ramp_catches_the_arm(void **state)
     double g[NJ];
     int j;
     (void)state;
-    cfg.torque_slew = (mdyn_real)100.0;
+    cfg.torque_slew = MDYN_REAL_C(100.0);
     setup_arm(&cfg);
     (void)cycle(1000);
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
@@ -356,7 +356,7 @@ static void test_no_ramp_catches_the_arm(void **state)
     motor.q[1] += 1.0;
     (void)cycle(1000);
     (void)cycle(1000);
-    assert_true(fabs((double)gc.tau_last[0] - g[0]) <= 0.2 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0]) - g[0]) <= 0.2 * (1 + 1e-5));
 }
 
 static void test_stats_and_config_errors(void **state)
@@ -380,10 +380,10 @@ static void test_stats_and_config_errors(void **state)
     cfg.period_us = 0;
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
     cfg = default_config();
-    cfg.friction_gain = (mdyn_real)1.5;
+    cfg.friction_gain = MDYN_REAL_C(1.5);
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
     cfg = default_config();
-    cfg.safe_damping = (mdyn_real)NAN;
+    cfg.safe_damping = tu_nan();
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
     cfg = default_config();
     assert_int_equal(mdyn_gravcomp_init(NULL, &model, &bus, &cfg), MDYN_ERR_NULL);

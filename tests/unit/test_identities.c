@@ -63,7 +63,7 @@ static double maxabs(const mdyn_real *x, int n)
 {
     double m = 0.0;
     for (int i = 0; i < n; ++i) {
-        double a = fabs((double)x[i]);
+        double a = fabs(TD(x[i]));
         if (!(a <= m)) m = a; /* NaN propagates */
     }
     return m;
@@ -165,7 +165,7 @@ static void mass_matrix_d(const mdyn_model *m, const mdyn_real *q, double *Md)
 {
     mdyn_real M[NMAX * NMAX];
     ok(mdyn_mass_matrix(m, &g_mdata, q, M));
-    for (int i = 0; i < m->n * m->n; ++i) Md[i] = (double)M[i];
+    for (int i = 0; i < m->n * m->n; ++i) Md[i] = TD(M[i]);
 }
 
 static double total_energy(const mdyn_model *m, const mdyn_real *q, const mdyn_real *qd)
@@ -244,15 +244,15 @@ static void test_crba_vs_rnea(void **state)
             double scaleG = maxabs(tau0, n);
             double e0 = 0.0, eg = 0.0;
             for (int j = 0; j < n; ++j) {
-                for (int k = 0; k < n; ++k) e[k] = (mdyn_real)((k == j) ? 1.0 : 0.0);
+                for (int k = 0; k < n; ++k) e[k] = TR((k == j) ? 1.0 : 0.0);
                 /* Gravity as in the model, G subtracted. */
                 ok(mdyn_rnea(&m, &g_data, q, zero, e, NULL, tauj));
                 /* Zero gravity: the column directly. */
                 ok(mdyn_rnea(&m0, &g_data, q, zero, e, NULL, tauz));
                 for (int i = 0; i < n; ++i) {
-                    double Mij = (double)M[i * n + j];
-                    track(&eg, fabs(((double)tauj[i] - (double)tau0[i]) - Mij));
-                    track(&e0, fabs((double)tauz[i] - Mij));
+                    double Mij = TD(M[i * n + j]);
+                    track(&eg, fabs((TD(tauj[i]) - TD(tau0[i])) - Mij));
+                    track(&e0, fabs(TD(tauz[i]) - Mij));
                 }
             }
             /* Rounding only: TU_TOL_TIGHT relative to max |M|; with gravity,
@@ -301,12 +301,12 @@ static void test_aba_inverts_rnea(void **state)
             /* Torque scale: the largest quantity rounded on the way. */
             double st = dmax(dmax(maxabs(tau, n), maxabs(bias, n)), lmax * maxabs(qdd, n));
             double bwd_abs = 0.0;
-            for (int i = 0; i < n; ++i) track(&bwd_abs, fabs((double)tau2[i] - (double)tau[i]));
+            for (int i = 0; i < n; ++i) track(&bwd_abs, fabs(TD(tau2[i]) - TD(tau[i])));
             double bwd = bwd_abs / st;
             /* Forward error: a rounding-level torque error st * eps moves
              * qdd by up to st * eps / lambda_min. */
             double fwd_abs = 0.0;
-            for (int i = 0; i < n; ++i) track(&fwd_abs, fabs((double)qdd2[i] - (double)qdd[i]));
+            for (int i = 0; i < n; ++i) track(&fwd_abs, fabs(TD(qdd2[i]) - TD(qdd[i])));
             double fwd = fwd_abs / (st / lmin);
             track(&worst_bwd, bwd);
             track(&worst_fwd, fwd);
@@ -359,7 +359,7 @@ static void christoffel_bias(const mdyn_model *m, const mdyn_real *q, const mdyn
     for (int k = 0; k < n; ++k)
         for (int s = 0; s < 4; ++s) {
             memcpy(qs, q, sizeof(mdyn_real) * (size_t)n);
-            qs[k] = (mdyn_real)((double)q[k] + fd_off[s] * FD_H);
+            qs[k] = TR(TD(q[k]) + fd_off[s] * FD_H);
             mass_matrix_d(m, qs, Md);
             for (int e = 0; e < n * n; ++e) dM[k][e] += fd_w[s] * Md[e] / FD_H;
         }
@@ -368,8 +368,8 @@ static void christoffel_bias(const mdyn_model *m, const mdyn_real *q, const mdyn
         double ci = 0.0, ai = 0.0;
         for (int j = 0; j < n; ++j)
             for (int k = 0; k < n; ++k) {
-                double t = (dM[k][i * n + j] - 0.5 * dM[i][j * n + k]) * (double)qd[j] *
-                           (double)qd[k];
+                double t = (dM[k][i * n + j] - 0.5 * dM[i][j * n + k]) * TD(qd[j]) *
+                           TD(qd[k]);
                 ci += t;
                 ai += fabs(t);
             }
@@ -400,7 +400,7 @@ static void test_bias_gravity(void **state)
             double sg = dmax(maxabs(b, n), maxabs(g1, n));
             double eb = 0.0;
             for (int i = 0; i < n; ++i)
-                track(&eb, fabs((double)b[i] - ((double)g1[i] + c[i])));
+                track(&eb, fabs(TD(b[i]) - (TD(g1[i]) + c[i])));
             eb /= dmax(sc, sg * TU_TOL_TIGHT / TOL_FD);
             track(&worst_b, eb);
             assert_true(eb <= TOL_FD);
@@ -443,11 +443,11 @@ static void test_coriolis(void **state)
             for (int i = 0; i < n; ++i) {
                 double cq = 0.0, acq = 0.0;
                 for (int j = 0; j < n; ++j) {
-                    cq += (double)C[i * n + j] * (double)qd[j];
-                    acq += fabs((double)C[i * n + j] * (double)qd[j]);
+                    cq += TD(C[i * n + j]) * TD(qd[j]);
+                    acq += fabs(TD(C[i * n + j]) * TD(qd[j]));
                 }
                 scale = dmax(scale, acq);
-                track(&e, fabs(cq - ((double)b[i] - (double)g[i])));
+                track(&e, fabs(cq - (TD(b[i]) - TD(g[i]))));
             }
             e /= scale;
             track(&worst_cqd, e);
@@ -455,7 +455,7 @@ static void test_coriolis(void **state)
             /* dM/dt along qd by the 5-point stencil on M(q + h qd). */
             for (int k = 0; k < 4; ++k) {
                 for (int i = 0; i < n; ++i)
-                    qs[i] = (mdyn_real)((double)q[i] + fd_off[k] * FD_H * (double)qd[i]);
+                    qs[i] = TR(TD(q[i]) + fd_off[k] * FD_H * TD(qd[i]));
                 mass_matrix_d(&m, qs, Md);
                 for (int i = 0; i < n * n; ++i) Mdot[i] += fd_w[k] * Md[i] / FD_H;
             }
@@ -468,8 +468,8 @@ static void test_coriolis(void **state)
             sc = dmax(sc, maxabs_d(Md, n * n) * qdmax);
             for (int i = 0; i < n; ++i)
                 for (int j = 0; j < n; ++j) {
-                    double nij = Mdot[i * n + j] - 2.0 * (double)C[i * n + j];
-                    double nji = Mdot[j * n + i] - 2.0 * (double)C[j * n + i];
+                    double nij = Mdot[i * n + j] - 2.0 * TD(C[i * n + j]);
+                    double nji = Mdot[j * n + i] - 2.0 * TD(C[j * n + i]);
                     track(&sk, fabs(nij + nji));
                 }
             sk /= sc;
@@ -502,7 +502,7 @@ static void test_gravity_gradient(void **state)
                 for (int k = 0; k < 4; ++k) {
                     mdyn_real P;
                     memcpy(qs, q, sizeof(mdyn_real) * (size_t)n);
-                    qs[j] = (mdyn_real)((double)q[j] + fd_off[k] * FD_H);
+                    qs[j] = TR(TD(q[j]) + fd_off[k] * FD_H);
                     ok(mdyn_energy(&m, &g_data, qs, zero, NULL, &P));
                     grad[j] += fd_w[k] * (double)P / FD_H;
                 }
@@ -510,7 +510,7 @@ static void test_gravity_gradient(void **state)
             /* Scale max(|G|, |P| / 1 m, 1 N m): the FD rounding noise is
              * ~ eps |P| / h, and G can vanish (vertical axes). */
             double sc = dmax(dmax(maxabs(g, n), fabs((double)P0)), 1.0), e = 0.0;
-            for (int j = 0; j < n; ++j) track(&e, fabs((double)g[j] - grad[j]));
+            for (int j = 0; j < n; ++j) track(&e, fabs(TD(g[j]) - grad[j]));
             e /= sc;
             track(&worst, e);
             assert_true(e <= TOL_FD);
@@ -537,7 +537,7 @@ static void test_kinetic_energy(void **state)
             ok(mdyn_energy(&m, &g_data, q, qd, &K, &P));
             for (int i = 0; i < n; ++i)
                 for (int j = 0; j < n; ++j)
-                    k2 += 0.5 * (double)qd[i] * Md[i * n + j] * (double)qd[j];
+                    k2 += 0.5 * TD(qd[i]) * Md[i * n + j] * TD(qd[j]);
             /* M is PD so K > 0; relative to K (rounding only). */
             double e = fabs((double)K - k2) / k2;
             track(&worst, e);
@@ -575,8 +575,8 @@ static void test_power_balance(void **state)
             double dE = 0.0;
             for (int k = 0; k < 4; ++k) {
                 for (int i = 0; i < n; ++i) {
-                    qs[i] = (mdyn_real)((double)q[i] + fd_off[k] * FD_H * (double)qd[i]);
-                    qds[i] = (mdyn_real)((double)qd[i] + fd_off[k] * FD_H * (double)qdd[i]);
+                    qs[i] = TR(TD(q[i]) + fd_off[k] * FD_H * TD(qd[i]));
+                    qds[i] = TR(TD(qd[i]) + fd_off[k] * FD_H * TD(qdd[i]));
                 }
                 dE += fd_w[k] * total_energy(&m, qs, qds) / FD_H;
             }
@@ -584,8 +584,8 @@ static void test_power_balance(void **state)
              * qd.(tau - G) and dP/dt = qd.G; floor |E| / 1 s for rounding. */
             double pw = 0.0, sc = fabs(total_energy(&m, q, qd)) * 1e-2;
             for (int i = 0; i < n; ++i) {
-                pw += (double)qd[i] * (double)tau[i];
-                sc += fabs((double)qd[i]) * (fabs((double)tau[i]) + fabs((double)g[i]));
+                pw += TD(qd[i]) * TD(tau[i]);
+                sc += fabs(TD(qd[i])) * (fabs(TD(tau[i])) + fabs(TD(g[i])));
             }
             double e = fabs(dE - pw) / sc;
             track(&worst, e);
@@ -619,7 +619,7 @@ static double simulate_drift(const mdyn_model *m, mdyn_integrator method, const 
     double E0 = (double)K + (double)P;
     double scale = fabs((double)K) + fabs((double)P), drift = 0.0;
     for (int step = 0; step < 10000; ++step) {
-        ok(mdyn_step(m, &g_fdata, method, (mdyn_real)1e-3, q, qd, zero, NULL));
+        ok(mdyn_step(m, &g_fdata, method, MDYN_REAL_C(1e-3), q, qd, zero, NULL));
         ok(mdyn_energy(m, &g_data, q, qd, &K, &P));
         track(&drift, fabs((double)K + (double)P - E0));
     }
@@ -685,17 +685,17 @@ static void test_jacobian_transpose_wrench(void **state)
             /* The point in the world, then the wrench about the link origin
              * in the link frame: f = R^T F, n = R^T (N + (p - o) x F). */
             for (int k = 0; k < 3; ++k)
-                pw[k] = (double)o[k] + (double)R[3 * k] * (double)pl[0] +
-                        (double)R[3 * k + 1] * (double)pl[1] + (double)R[3 * k + 2] * (double)pl[2];
-            for (int k = 0; k < 3; ++k) r[k] = pw[k] - (double)o[k];
+                pw[k] = TD(o[k]) + TD(R[3 * k]) * TD(pl[0]) +
+                        TD(R[3 * k + 1]) * TD(pl[1]) + TD(R[3 * k + 2]) * TD(pl[2]);
+            for (int k = 0; k < 3; ++k) r[k] = pw[k] - TD(o[k]);
             mo[0] = N[0] + r[1] * F[2] - r[2] * F[1];
             mo[1] = N[1] + r[2] * F[0] - r[0] * F[2];
             mo[2] = N[2] + r[0] * F[1] - r[1] * F[0];
-            for (int k = 0; k < 6 * n; ++k) fext[k] = (mdyn_real)0;
+            for (int k = 0; k < 6 * n; ++k) fext[k] = MDYN_REAL_C(0.0);
             for (int k = 0; k < 3; ++k) {
-                fext[6 * link + k] = (mdyn_real)((double)R[k] * F[0] + (double)R[3 + k] * F[1] +
+                fext[6 * link + k] = TR(TD(R[k]) * F[0] + TD(R[3 + k]) * F[1] +
                                                  (double)R[6 + k] * F[2]);
-                fext[6 * link + 3 + k] = (mdyn_real)((double)R[k] * mo[0] +
+                fext[6 * link + 3 + k] = TR(TD(R[k]) * mo[0] +
                                                      (double)R[3 + k] * mo[1] +
                                                      (double)R[6 + k] * mo[2]);
             }
@@ -704,11 +704,11 @@ static void test_jacobian_transpose_wrench(void **state)
             /* Rounding only, relative to the largest torque involved. */
             double e = 0.0, sc = dmax(maxabs(t0, n), maxabs(t1, n));
             for (int j = 0; j < n; ++j) {
-                double jt = (double)J[0 * n + j] * F[0] + (double)J[1 * n + j] * F[1] +
-                            (double)J[2 * n + j] * F[2] + (double)J[3 * n + j] * N[0] +
-                            (double)J[4 * n + j] * N[1] + (double)J[5 * n + j] * N[2];
+                double jt = TD(J[0 * n + j]) * F[0] + TD(J[1 * n + j]) * F[1] +
+                            TD(J[2 * n + j]) * F[2] + TD(J[3 * n + j]) * N[0] +
+                            TD(J[4 * n + j]) * N[1] + TD(J[5 * n + j]) * N[2];
                 sc = dmax(sc, fabs(jt));
-                track(&e, fabs(jt - ((double)t0[j] - (double)t1[j])));
+                track(&e, fabs(jt - (TD(t0[j]) - TD(t1[j]))));
             }
             e /= sc;
             track(&worst, e);
@@ -743,28 +743,28 @@ static void test_jacobian_fd(void **state)
                 for (int k = 0; k < 4; ++k) {
                     mdyn_real R[9], o[3];
                     memcpy(qs, q, sizeof(mdyn_real) * (size_t)n);
-                    qs[j] = (mdyn_real)((double)q[j] + fd_off[k] * FD_H);
+                    qs[j] = TR(TD(q[j]) + fd_off[k] * FD_H);
                     ok(mdyn_fk(&m, &g_data, qs, link, R, o));
                     for (int a = 0; a < 3; ++a) {
-                        double p = (double)o[a] + (double)R[3 * a] * (double)pl[0] +
-                                   (double)R[3 * a + 1] * (double)pl[1] +
-                                   (double)R[3 * a + 2] * (double)pl[2];
+                        double p = TD(o[a]) + TD(R[3 * a]) * TD(pl[0]) +
+                                   TD(R[3 * a + 1]) * TD(pl[1]) +
+                                   TD(R[3 * a + 2]) * TD(pl[2]);
                         dp[a] += fd_w[k] * p / FD_H;
                     }
-                    for (int a = 0; a < 9; ++a) dR[a] += fd_w[k] * (double)R[a] / FD_H;
+                    for (int a = 0; a < 9; ++a) dR[a] += fd_w[k] * TD(R[a]) / FD_H;
                 }
                 /* W = dR R^T is skew; omega = vee of its skew part. */
                 double W[9];
                 for (int a = 0; a < 3; ++a)
                     for (int b = 0; b < 3; ++b) {
                         double acc = 0.0;
-                        for (int c = 0; c < 3; ++c) acc += dR[3 * a + c] * (double)R0[3 * b + c];
+                        for (int c = 0; c < 3; ++c) acc += dR[3 * a + c] * TD(R0[3 * b + c]);
                         W[3 * a + b] = acc;
                     }
                 double w[3] = {0.5 * (W[7] - W[5]), 0.5 * (W[2] - W[6]), 0.5 * (W[3] - W[1])};
                 for (int a = 0; a < 3; ++a) {
-                    track(&el, fabs((double)J[a * n + j] - dp[a]));
-                    track(&ea, fabs((double)J[(3 + a) * n + j] - w[a]));
+                    track(&el, fabs(TD(J[a * n + j]) - dp[a]));
+                    track(&ea, fabs(TD(J[(3 + a) * n + j]) - w[a]));
                 }
             }
             el /= sc;
@@ -806,34 +806,34 @@ static void test_friction(void **state)
             cou[i] = (tu_randint(4) == 0) ? 0.0 : tu_uniform(0.0, 3.0);
             vc[i] = (tu_randint(3) == 0) ? (double)MDYN_DEFAULT_COULOMB_VELOCITY
                                           : tu_uniform(0.01, 0.5);
-            ok(mdyn_model_set_friction(&m, i, (mdyn_real)vis[i], (mdyn_real)cou[i],
-                                       (mdyn_real)vc[i]));
+            ok(mdyn_model_set_friction(&m, i, TR(vis[i]), TR(cou[i]),
+                                       TR(vc[i])));
             /* Compare with the parameters as rounded to mdyn_real. */
-            vis[i] = (double)(mdyn_real)vis[i];
-            cou[i] = (double)(mdyn_real)cou[i];
-            vc[i] = (double)(mdyn_real)vc[i];
+            vis[i] = TD(TR(vis[i]));
+            cou[i] = TD(TR(cou[i]));
+            vc[i] = TD(TR(vc[i]));
         }
         /* Zero at rest. */
         mdyn_real zero[NMAX] = {0}, F[NMAX], Fm[NMAX], qd[NMAX], qdm[NMAX];
         ok(mdyn_friction(&m, zero, F));
-        for (int i = 0; i < n; ++i) assert_true((double)F[i] == 0.0);
+        for (int i = 0; i < n; ++i) assert_true(TD(F[i]) == 0.0);
         for (int t = 0; t < nx + 4; ++t) {
             /* Documented formula at chosen x = qd / vc and random qd; each
              * joint gets a different x so that joints do not mix up. */
             for (int i = 0; i < n; ++i) {
                 double x = (t < nx) ? xs[(t + i) % nx] : tu_uniform(-3.0, 3.0);
-                qd[i] = (mdyn_real)(x * vc[i]);
-                qdm[i] = (mdyn_real)(-(double)qd[i]);
+                qd[i] = TR(x * vc[i]);
+                qdm[i] = TR(-TD(qd[i]));
             }
             ok(mdyn_friction(&m, qd, F));
             ok(mdyn_friction(&m, qdm, Fm));
             for (int i = 0; i < n; ++i) {
-                double ref = friction_ref(vis[i], cou[i], vc[i], (double)qd[i]);
+                double ref = friction_ref(vis[i], cou[i], vc[i], TD(qd[i]));
                 /* Rounding relative to viscous |qd| + coulomb (the size of
                  * the terms); x = qd * (1/vc) carries one more rounding. */
-                double sc = dmax(vis[i] * fabs((double)qd[i]) + cou[i], 1e-30);
-                double e = fabs((double)F[i] - ref) / sc;
-                double odd = fabs((double)F[i] + (double)Fm[i]) / sc;
+                double sc = dmax(vis[i] * fabs(TD(qd[i])) + cou[i], 1e-30);
+                double e = fabs(TD(F[i]) - ref) / sc;
+                double odd = fabs(TD(F[i]) + TD(Fm[i])) / sc;
                 track(&worst, e);
                 track(&worst_odd, odd);
                 assert_true(e <= TU_TOL_TIGHT);
@@ -846,14 +846,14 @@ static void test_friction(void **state)
         const double d = 1e-3;
         for (int sgn = -1; sgn <= 1; sgn += 2) {
             for (int i = 0; i < n; ++i) {
-                qd[i] = (mdyn_real)(sgn * vc[i] * (1.0 - d));
-                qdm[i] = (mdyn_real)(sgn * vc[i] * (1.0 + d));
+                qd[i] = TR(sgn * vc[i] * (1.0 - d));
+                qdm[i] = TR(sgn * vc[i] * (1.0 + d));
             }
             ok(mdyn_friction(&m, qd, F));
             ok(mdyn_friction(&m, qdm, Fm));
             for (int i = 0; i < n; ++i) {
                 double bound = 2.0 * d * vc[i] * vis[i] + 1.5 * d * d * cou[i];
-                double jump = fabs((double)Fm[i] - (double)F[i]);
+                double jump = fabs(TD(Fm[i]) - TD(F[i]));
                 double sc = vis[i] * vc[i] + cou[i];
                 double slack = 10.0 * (double)TU_TOL_TIGHT * dmax(sc, 1e-30);
                 track(&worst_jump, (sc > 0.0) ? jump / sc : 0.0);
@@ -890,13 +890,13 @@ static void tree_model(mdyn_model *m, int variant)
                 nn += a[k] * a[k];
             }
         } while (nn < 0.1);
-        for (int k = 0; k < 3; ++k) axis[k] = (mdyn_real)(a[k] / sqrt(nn));
+        for (int k = 0; k < 3; ++k) axis[k] = TR(a[k] / sqrt(nn));
         mdyn_joint_type type = (i > 0 && tu_randint(3) == 0) ? MDYN_JOINT_PRISMATIC
                                                              : MDYN_JOINT_REVOLUTE;
         assert_int_equal(mdyn_model_add_joint(m, tree_parent[i], type, R, p, axis), i);
         tu_random_inertia(&mass, com, inertia);
         ok(mdyn_model_set_link_inertia(m, i, mass, com, inertia));
-        ok(mdyn_model_set_armature(m, i, (mdyn_real)tu_uniform(0.0, 0.1)));
+        ok(mdyn_model_set_armature(m, i, TR(tu_uniform(0.0, 0.1))));
     }
     ok(mdyn_model_check(m));
 }
@@ -923,14 +923,14 @@ static void test_branched_tree(void **state)
                 for (int j = 0; j < n; ++j)
                     if (tree_branch[i] && tree_branch[j] && tree_branch[i] != tree_branch[j]) {
                         /* Different branches: no common descendant body. */
-                        assert_true((double)M[i * n + j] == 0.0);
-                        double ec = fabs((double)C[i * n + j]) / cs;
+                        assert_true(TD(M[i * n + j]) == 0.0);
+                        double ec = fabs(TD(C[i * n + j])) / cs;
                         track(&worst_c, ec);
                         assert_true(ec <= TU_TOL_TIGHT);
                     }
             /* Torso-branch entries are generically non-zero (sanity of the
              * model, so the zeros above mean something). */
-            assert_true((double)M[0 * n + 1] != 0.0 || (double)M[0 * n + 3] != 0.0);
+            assert_true(TD(M[0 * n + 1]) != 0.0 || TD(M[0 * n + 3]) != 0.0);
             /* Move branch B only: branch A's gravity, bias and mass-matrix
              * block depend only on the torso and A, bit for bit (every term
              * is a sum over A's own subtree). Then the same with A and B
@@ -940,8 +940,8 @@ static void test_branched_tree(void **state)
                 memcpy(qd2, qd, sizeof(mdyn_real) * (size_t)n);
                 for (int i = 0; i < n; ++i)
                     if (tree_branch[i] == moved) {
-                        q2[i] = (mdyn_real)((double)q[i] + tu_uniform(0.3, 1.0));
-                        qd2[i] = (mdyn_real)((double)qd[i] + tu_uniform(0.3, 1.0));
+                        q2[i] = TR(TD(q[i]) + tu_uniform(0.3, 1.0));
+                        qd2[i] = TR(TD(qd[i]) + tu_uniform(0.3, 1.0));
                     }
                 ok(mdyn_gravity(&m, &g_data, q2, g2));
                 ok(mdyn_bias(&m, &g_data, q2, qd2, b2));
@@ -950,14 +950,14 @@ static void test_branched_tree(void **state)
                 int changed = 0;
                 for (int i = 0; i < n; ++i) {
                     if (tree_branch[i] == other) {
-                        assert_true((double)g2[i] == (double)g1[i]);
-                        assert_true((double)b2[i] == (double)b1[i]);
+                        assert_true(TD(g2[i]) == TD(g1[i]));
+                        assert_true(TD(b2[i]) == TD(b1[i]));
                         for (int j = 0; j < n; ++j)
                             if (tree_branch[j] == other)
-                                assert_true((double)M2[i * n + j] == (double)M[i * n + j]);
+                                assert_true(TD(M2[i * n + j]) == TD(M[i * n + j]));
                     }
                     if (tree_branch[i] == moved &&
-                        ((double)g2[i] != (double)g1[i] || (double)b2[i] != (double)b1[i]))
+                        (TD(g2[i]) != TD(g1[i]) || TD(b2[i]) != TD(b1[i])))
                         changed = 1;
                 }
                 assert_true(changed); /* the moved branch itself did change */

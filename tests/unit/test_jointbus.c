@@ -17,6 +17,7 @@
 #include "mdyn/mdyn_jointbus.h"
 #include "test_can_util.h"
 #include "test_transport.h"
+#include "test_real.h"
 
 #define PI 3.14159265358979323846
 
@@ -56,29 +57,29 @@ static void test_conversions(void **state)
     (void)state;
     c.gear_ratio = 2;
     c.direction = -1;
-    c.zero_offset = (mdyn_real)0.1;
+    c.zero_offset = MDYN_REAL_C(0.1);
     c.torque_limit = 5;
     assert_int_equal(mdyn_can_joint_config_check(&c), MDYN_OK);
-    assert_int_equal(mdyn_can_joint_position_to_si(&c, (mdyn_real)0.5, &x), MDYN_OK);
-    expect_near((double)x, -PI / 2 - 0.1, TOL, "q");
+    assert_int_equal(mdyn_can_joint_position_to_si(&c, MDYN_REAL_C(0.5), &x), MDYN_OK);
+    expect_near(TD(x), -PI / 2 - 0.1, TOL, "q");
     assert_int_equal(mdyn_can_joint_position_from_si(&c, x, &y), MDYN_OK);
-    expect_near((double)y, 0.5, TOL, "raw p back");
+    expect_near(TD(y), 0.5, TOL, "raw p back");
     assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1, &x), MDYN_OK);
-    expect_near((double)x, -PI, TOL, "qd");
+    expect_near(TD(x), -PI, TOL, "qd");
     assert_int_equal(mdyn_can_joint_velocity_from_si(&c, x, &y), MDYN_OK);
-    expect_near((double)y, 1, TOL, "raw v back");
+    expect_near(TD(y), 1, TOL, "raw v back");
     assert_int_equal(mdyn_can_joint_torque_command(&c, 3, &x, &clamped), MDYN_OK);
-    expect_near((double)x, -1.5, TOL, "raw t");
+    expect_near(TD(x), -1.5, TOL, "raw t");
     assert_int_equal(clamped, 0);
     assert_int_equal(mdyn_can_joint_torque_to_si(&c, x, &y), MDYN_OK);
-    expect_near((double)y, 3, TOL, "tau back");
+    expect_near(TD(y), 3, TOL, "tau back");
     assert_int_equal(mdyn_can_joint_torque_command(&c, 100, &x, &clamped), MDYN_OK);
-    expect_near((double)x, -2.5, TOL, "clamped raw t");
+    expect_near(TD(x), -2.5, TOL, "clamped raw t");
     assert_int_equal(clamped, 1);
-    assert_int_equal(mdyn_can_joint_torque_command(&c, (mdyn_real)NAN, &x, NULL), MDYN_ERR_NONFINITE_TAU);
-    assert_int_equal(mdyn_can_joint_position_to_si(&c, (mdyn_real)INFINITY, &x), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_can_joint_velocity_from_si(&c, (mdyn_real)NAN, &x), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_can_joint_torque_from_si(&c, (mdyn_real)NAN, &x), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_can_joint_torque_command(&c, tu_nan(), &x, NULL), MDYN_ERR_NONFINITE_TAU);
+    assert_int_equal(mdyn_can_joint_position_to_si(&c, tu_inf(), &x), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_can_joint_velocity_from_si(&c, tu_nan(), &x), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_can_joint_torque_from_si(&c, tu_nan(), &x), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_can_joint_torque_from_si(NULL, 1, &x), MDYN_ERR_NULL);
 #if MDYN_SCALAR_IS_DOUBLE
     assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1e308, &x), MDYN_ERR_NONFINITE_RESULT);
@@ -88,19 +89,19 @@ static void test_conversions(void **state)
     /* CiA 402: rated torque 2 Nm -> 1 per mille = 0.002 Nm. 0.5 Nm -> 250. */
     c = joint(MDYN_CAN_PROTO_CIA402, 3);
     c.rated_torque = 2;
-    assert_int_equal(mdyn_can_joint_torque_command(&c, (mdyn_real)0.5, &x, NULL), MDYN_OK);
-    expect_near((double)x, 250, 1e-3, "per mille");
+    assert_int_equal(mdyn_can_joint_torque_command(&c, MDYN_REAL_C(0.5), &x, NULL), MDYN_OK);
+    expect_near(TD(x), 250, 1e-3, "per mille");
     assert_int_equal(mdyn_can_joint_torque_to_si(&c, 500, &x), MDYN_OK);
-    expect_near((double)x, 1, TOL, "per mille to Nm");
+    expect_near(TD(x), 1, TOL, "per mille to Nm");
     /* 65536 increments per turn by default: 16384 increments = pi/2. */
     assert_int_equal(mdyn_can_joint_position_to_si(&c, 16384, &x), MDYN_OK);
-    expect_near((double)x, PI / 2, TOL, "increments");
+    expect_near(TD(x), PI / 2, TOL, "increments");
     /* Rounding to int16 per mille. */
-    assert_int_equal(mdyn_can_round_i16((mdyn_real)249.5, &pm, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(249.5), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, 250);
-    assert_int_equal(mdyn_can_round_i16((mdyn_real)-249.5, &pm, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(-249.5), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, -250);
-    assert_int_equal(mdyn_can_round_i16((mdyn_real)-0.4, &pm, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(-0.4), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, 0);
     assert_int_equal(clamped, 0);
     assert_int_equal(mdyn_can_round_i16(40000, &pm, &clamped), MDYN_OK);
@@ -108,7 +109,7 @@ static void test_conversions(void **state)
     assert_int_equal(clamped, 1);
     assert_int_equal(mdyn_can_round_i16(-40000, &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, -32767);
-    assert_int_equal(mdyn_can_round_i16((mdyn_real)NAN, &pm, NULL), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_can_round_i16(tu_nan(), &pm, NULL), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_can_round_i16(1, NULL, NULL), MDYN_ERR_NULL);
 }
 
@@ -129,11 +130,11 @@ static void test_config_checks(void **state)
     } while (0)
     BAD(MDYN_CAN_PROTO_MIT, 1, c.direction = 0);
     BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = 0);
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = (mdyn_real)NAN);
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = tu_nan());
     BAD(MDYN_CAN_PROTO_MIT, 1, c.position_scale = -1);
     BAD(MDYN_CAN_PROTO_MIT, 1, c.velocity_scale = 0);
     BAD(MDYN_CAN_PROTO_MIT, 1, c.torque_limit = 0);
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.zero_offset = (mdyn_real)INFINITY);
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.zero_offset = tu_inf());
     BAD(MDYN_CAN_PROTO_MIT, 1, c.stale_after_us = 0);
     BAD(MDYN_CAN_PROTO_MIT, 0, (void)0);
     BAD(MDYN_CAN_PROTO_MIT, 256, (void)0);
@@ -238,7 +239,7 @@ static void rig_mixed(rig *r)
     r->cfg[0] = mit(1, 0);
     r->cfg[0].gear_ratio = 2;
     r->cfg[0].direction = -1;
-    r->cfg[0].zero_offset = (mdyn_real)0.1;
+    r->cfg[0].zero_offset = MDYN_REAL_C(0.1);
     r->cfg[0].torque_limit = 5;
     r->cfg[1] = mit(2, 0);
     r->cfg[1].torque_limit = 100;
@@ -262,9 +263,9 @@ static void test_decode_mit(void **state)
     rig_mixed(&r);
     f.timestamp_us = 777;
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 1000), 0);
-    expect_near((double)r.bus.joint[0].position, -0.000190737773708705 / 2 - 0.1, TOL, "q");
-    expect_near((double)r.bus.joint[0].velocity, -0.0158730158730123 / 2, TOL, "qd");
-    expect_near((double)r.bus.joint[0].torque, -0.0043956043956044 * 2, TOL, "tau");
+    expect_near(TD(r.bus.joint[0].position), -0.000190737773708705 / 2 - 0.1, TOL, "q");
+    expect_near(TD(r.bus.joint[0].velocity), -0.0158730158730123 / 2, TOL, "qd");
+    expect_near(TD(r.bus.joint[0].torque), -0.0043956043956044 * 2, TOL, "tau");
     assert_int_equal(r.bus.joint[0].have,
                      MDYN_JOINT_HAVE_POSITION | MDYN_JOINT_HAVE_VELOCITY | MDYN_JOINT_HAVE_TORQUE);
     assert_int_equal(r.bus.joint[0].last_rx_us, 777); /* the frame's timestamp wins */
@@ -275,7 +276,7 @@ static void test_decode_mit(void **state)
     f.timestamp_us = 0;
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 1000), 1);
     assert_int_equal(r.bus.joint[1].last_rx_us, 1000);
-    expect_near((double)r.bus.joint[1].position, 0.000190737773708705, TOL, "q motor 2");
+    expect_near(TD(r.bus.joint[1].position), 0.000190737773708705, TOL, "q motor 2");
     assert_int_equal(r.bus.counters.rx_decoded, 2);
     /* Damiao on 0x13: motor nibble 3, state 1, temperatures. */
     {
@@ -285,7 +286,7 @@ static void test_decode_mit(void **state)
         assert_int_equal(r.bus.joint[3].drive_state, 1);
         assert_int_equal(r.bus.joint[3].temperature[0], 40);
         assert_int_equal(r.bus.joint[3].temperature[1], 45);
-        expect_near((double)r.bus.joint[3].velocity, -0.0073260073260073, TOL, "Damiao qd");
+        expect_near(TD(r.bus.joint[3].velocity), -0.0073260073260073, TOL, "Damiao qd");
     }
 }
 
@@ -300,8 +301,8 @@ static void test_decode_odrive(void **state)
     (void)state;
     rig_mixed(&r);
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 10), 2);
-    expect_near((double)r.bus.joint[2].position, 2 * PI, TOL, "q");
-    expect_near((double)r.bus.joint[2].velocity, -PI, TOL, "qd");
+    expect_near(TD(r.bus.joint[2].position), 2 * PI, TOL, "q");
+    expect_near(TD(r.bus.joint[2].velocity), -PI, TOL, "qd");
     assert_int_equal(r.bus.joint[2].have & MDYN_JOINT_HAVE_TORQUE, 0);
     f = tc_frame(0xA1, 8, h);
     assert_int_equal(mdyn_jointbus_handle_frame(&r.bus, &f, 20), 2);
@@ -469,7 +470,7 @@ static void test_staleness(void **state)
         mdyn_real q[4];
         mdyn_real qd[4];
         assert_int_equal(mdyn_jointbus_read(&r.bus, q, qd, NULL), MDYN_OK);
-        expect_near((double)q[0], (double)r.bus.joint[0].position, 0, "read");
+        expect_near(TD(q[0]), TD(r.bus.joint[0].position), 0, "read");
         assert_int_equal(mdyn_jointbus_read(NULL, q, qd, NULL), MDYN_ERR_NULL);
     }
 }
@@ -487,7 +488,7 @@ static void test_cia402_heartbeat(void **state)
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     f = tc_frame(0x183, 6, t1);
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
-    expect_near((double)bus.joint[0].position, 123456.0 * 2 * PI / 65536, 1e-9 * 123456 + TOL, "q");
+    expect_near(TD(bus.joint[0].position), 123456.0 * 2 * PI / 65536, 1e-9 * 123456 + TOL, "q");
     assert_int_equal(bus.joint[0].drive_state, MDYN_CIA402_STATE_OPERATION_ENABLED);
     assert_int_equal(mdyn_jointbus_is_fresh(&bus, 0, 1000), 0); /* no heartbeat yet */
     f = tc_frame(0x703, 1, (const uint8_t[]){0x7F});
@@ -523,7 +524,7 @@ static void test_send_torques(void **state)
     static const uint8_t w2[4] = {0x00, 0x00, 0xC0, 0x3F};
     static const uint8_t w3[8] = {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF};
     rig r;
-    const mdyn_real tau[4] = {-3, 3, (mdyn_real)1.5, 0};
+    const mdyn_real tau[4] = {-3, 3, MDYN_REAL_C(1.5), 0};
     mdyn_real bad[4] = {0, 0, 0, 0};
     (void)state;
     rig_mixed(&r);
@@ -536,12 +537,12 @@ static void test_send_torques(void **state)
     assert_int_equal(r.bus.counters.tx_frames, 4);
     assert_int_equal(r.bus.counters.clamped_commands, 0);
     /* A NaN anywhere: nothing at all is sent. */
-    bad[2] = (mdyn_real)NAN;
+    bad[2] = tu_nan();
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_ERR_NONFINITE_TAU);
     bad[2] = 0;
-    bad[0] = -(mdyn_real)INFINITY;
+    bad[0] = -tu_inf();
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_ERR_NONFINITE_TAU);
-    assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 1, (mdyn_real)NAN), MDYN_ERR_NONFINITE_TAU);
+    assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 1, tu_nan()), MDYN_ERR_NONFINITE_TAU);
     assert_int_equal(r.tt.n_sent, 4);
     assert_int_equal(r.bus.counters.nonfinite_commands, 3);
     /* Clamping: joint 0 limit 5 Nm (raw 2.5); joint 1 limit 100 but T range 18. */
@@ -574,23 +575,23 @@ static void test_send_safe(void **state)
     int k;
     (void)state;
     rig_mixed(&r);
-    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)2.0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, MDYN_REAL_C(2.0)), MDYN_OK);
     assert_int_equal(r.tt.n_sent, 4); /* no CiA 402 joint: no SYNC */
     /* Joint 0: gear 2, so kd 2 / 4 = 0.5 at the motor (kd quantum 5/4095). */
     assert_int_equal(mdyn_mit_decode_command(&r.cfg[0].mit_range, test_transport_sent(&r.tt, 0), &cmd), MDYN_OK);
-    expect_near((double)cmd.kd, 0.5, 5.0 / 4095.0, "joint 0 kd");
-    expect_near((double)cmd.kp, 0.0, 500.0 / 4095.0, "joint 0 kp");
-    expect_near((double)cmd.t, 0.0, 2.0 * (double)r.cfg[0].mit_range.t_max / 4095.0, "joint 0 t");
+    expect_near(TD(cmd.kd), 0.5, 5.0 / 4095.0, "joint 0 kd");
+    expect_near(TD(cmd.kp), 0.0, 500.0 / 4095.0, "joint 0 kp");
+    expect_near(TD(cmd.t), 0.0, 2.0 * TD(r.cfg[0].mit_range.t_max) / 4095.0, "joint 0 t");
     /* Joint 1: gear 1, kd 2. */
     assert_int_equal(mdyn_mit_decode_command(&r.cfg[1].mit_range, test_transport_sent(&r.tt, 1), &cmd), MDYN_OK);
-    expect_near((double)cmd.kd, 2.0, 5.0 / 4095.0, "joint 1 kd");
+    expect_near(TD(cmd.kd), 2.0, 5.0 / 4095.0, "joint 1 kd");
     /* Joint 2 (ODrive): Set_Input_Torque(0). Joint 3 (Damiao MIT): damping too. */
     assert_int_equal(test_transport_sent(&r.tt, 2)->id, 0xAEu);
     for (k = 0; k < 4; ++k) {
         assert_int_equal(test_transport_sent(&r.tt, 2)->data[k], 0);
     }
     assert_int_equal(mdyn_mit_decode_command(&r.cfg[3].mit_range, test_transport_sent(&r.tt, 3), &cmd), MDYN_OK);
-    expect_near((double)cmd.kd, 2.0, 5.0 / 4095.0, "joint 3 kd");
+    expect_near(TD(cmd.kd), 2.0, 5.0 / 4095.0, "joint 3 kd");
     assert_int_equal(r.bus.counters.tx_frames, 4);
     /* Damping 0: exactly the frames of zero torques. */
     rig_mixed(&zero);
@@ -601,8 +602,8 @@ static void test_send_safe(void **state)
         tc_expect_frame(test_transport_sent(&r.tt, 4 + k), want->id, want->flags, want->len, want->data, "damping 0");
     }
     /* Refused: nothing sent. */
-    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)-1.0), MDYN_ERR_BAD_ARG);
-    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, (mdyn_real)NAN), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, MDYN_REAL_C(-1.0)), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, tu_nan()), MDYN_ERR_BAD_ARG);
     assert_int_equal(r.tt.n_sent, 8);
     assert_int_equal(mdyn_jointbus_send_safe(NULL, 0), MDYN_ERR_NULL);
     /* A failed send is counted and returned; the others still go out. */
@@ -626,7 +627,7 @@ static void test_send_safe_cia402(void **state)
     c.rated_torque = 2;
     test_transport_init(&tt);
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
-    assert_int_equal(mdyn_jointbus_send_safe(&bus, (mdyn_real)1.0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&bus, MDYN_REAL_C(1.0)), MDYN_OK);
     assert_int_equal(tt.n_sent, 2);
     assert_int_equal(test_transport_sent(&tt, 0)->id, 0x203u);
     assert_int_equal(test_transport_sent(&tt, 0)->data[2], 0); /* torque 0 */
@@ -646,7 +647,7 @@ static void test_send_cia402(void **state)
     test_transport tt;
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
-    const mdyn_real tau[1] = {(mdyn_real)0.5};
+    const mdyn_real tau[1] = {MDYN_REAL_C(0.5)};
     (void)state;
     c.rated_torque = 2;
     test_transport_init(&tt);

@@ -56,7 +56,7 @@ typedef struct arm_params {
 
 /* The value the model actually stores, so that the double reference uses
  * exactly the float build's parameters too. */
-static double rr(double x) { return (double)(mdyn_real)x; }
+static double rr(double x) { return TD(TR(x)); }
 
 static void build_arm(mdyn_model *m, arm_params *p)
 {
@@ -87,12 +87,12 @@ static double scale_inertia(const arm_params *p)
 
 static void to_double(const mdyn_real *x, double *y, int n)
 {
-    for (int i = 0; i < n; ++i) y[i] = (double)x[i];
+    for (int i = 0; i < n; ++i) y[i] = TD(x[i]);
 }
 
 static void to_real(const double *x, mdyn_real *y, int n)
 {
-    for (int i = 0; i < n; ++i) y[i] = (mdyn_real)x[i];
+    for (int i = 0; i < n; ++i) y[i] = TR(x[i]);
 }
 
 static void matvec2(const double A[4], const double x[2], double y[2])
@@ -112,7 +112,7 @@ static void check_close(const char *what, const mdyn_real *got, const double *re
     if (!(e <= tol)) {
         print_error("%s: relative error %.3e > %.1e (floor %.3e)\n", what, e, tol, floor);
         for (int i = 0; i < n; ++i)
-            print_error("  [%d] got %.17g expected %.17g\n", i, (double)got[i], ref[i]);
+            print_error("  [%d] got %.17g expected %.17g\n", i, TD(got[i]), ref[i]);
         fail();
     }
 }
@@ -249,7 +249,7 @@ static void test_pose1_mass_gravity(void **state)
     (void)state;
     arm_params p = nominal_point_mass();
     build_arm(&lec_model, &p);
-    const mdyn_real q[2] = {(mdyn_real)(lec_pi / 2.0), MDYN_REAL_C(0.0)};
+    const mdyn_real q[2] = {TR(lec_pi / 2.0), MDYN_REAL_C(0.0)};
     const double M_ref[4] = {5.0, 2.0, 2.0, 1.0}, G_ref[2] = {29.4, 9.8};
     mdyn_real M[4], G[2];
     double worst = 0.0;
@@ -270,7 +270,7 @@ static void test_pose1_forward(void **state)
     (void)state;
     arm_params p = nominal_point_mass();
     build_arm(&lec_model, &p);
-    const mdyn_real q[2] = {(mdyn_real)(lec_pi / 2.0), MDYN_REAL_C(0.0)};
+    const mdyn_real q[2] = {TR(lec_pi / 2.0), MDYN_REAL_C(0.0)};
     const mdyn_real qd[2] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     const mdyn_real tau[2] = {MDYN_REAL_C(29.4), MDYN_REAL_C(19.6)};
     const double qdd_ref[2] = {-19.6, 49.0};
@@ -288,7 +288,7 @@ static void test_pose1_inverse(void **state)
     (void)state;
     arm_params p = nominal_point_mass();
     build_arm(&lec_model, &p);
-    const mdyn_real q[2] = {(mdyn_real)(lec_pi / 2.0), MDYN_REAL_C(0.0)};
+    const mdyn_real q[2] = {TR(lec_pi / 2.0), MDYN_REAL_C(0.0)};
     const mdyn_real qd[2] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     const mdyn_real qdd[2] = {MDYN_REAL_C(0.0), MDYN_REAL_C(25.0)};
     const double tau_ref[2] = {79.4, 34.8};
@@ -306,7 +306,7 @@ static void test_pose2(void **state)
     (void)state;
     arm_params p = nominal_point_mass();
     build_arm(&lec_model, &p);
-    const mdyn_real q[2] = {(mdyn_real)(lec_pi / 2.0), (mdyn_real)(lec_pi / 2.0)};
+    const mdyn_real q[2] = {TR(lec_pi / 2.0), TR(lec_pi / 2.0)};
     const mdyn_real zero[2] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     const mdyn_real qd[2] = {MDYN_REAL_C(0.0), MDYN_REAL_C(2.0)};
     const double tau_rest[2] = {19.6, 0.0}, tau_moving[2] = {15.6, 0.0};
@@ -390,7 +390,7 @@ static void check_state(const arm_params *p, worst_errs *w)
     to_real(tau_r, tau_in, 2);
     {
         double rhs[2], qdd_ref[2];
-        for (int i = 0; i < 2; ++i) rhs[i] = (double)tau_in[i] - bias_r[i];
+        for (int i = 0; i < 2; ++i) rhs[i] = TD(tau_in[i]) - bias_r[i];
         solve2(Mr, rhs, qdd_ref);
         assert_int_equal(
             mdyn_forward_dynamics(&lec_model, &lec_fdata, q, qd, tau_in, NULL, out), MDYN_OK);

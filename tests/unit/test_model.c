@@ -61,19 +61,19 @@ static double worst_update(double *worst, double e)
 
 static void to_d(const mdyn_real *a, double *b, int n)
 {
-    for (int i = 0; i < n; ++i) b[i] = (double)a[i];
+    for (int i = 0; i < n; ++i) b[i] = TD(a[i]);
 }
 
 static void to_r(const double *a, mdyn_real *b, int n)
 {
-    for (int i = 0; i < n; ++i) b[i] = (mdyn_real)a[i];
+    for (int i = 0; i < n; ++i) b[i] = TR(a[i]);
 }
 
 static double max_abs_diff(const mdyn_real *a, const double *b, int n)
 {
     double e = 0.0;
     for (int i = 0; i < n; ++i) {
-        double d = fabs((double)a[i] - b[i]);
+        double d = fabs(TD(a[i]) - b[i]);
         if (!(d <= e)) e = d;
     }
     return e;
@@ -227,8 +227,8 @@ static void h_from_pose(const mdyn_real *R, const mdyn_real *p, double *T)
 {
     h_ident(T);
     for (int i = 0; i < 3; ++i) {
-        for (int j = 0; j < 3; ++j) T[4 * i + j] = (double)R[3 * i + j];
-        T[4 * i + 3] = (double)p[i];
+        for (int j = 0; j < 3; ++j) T[4 * i + j] = TD(R[3 * i + j]);
+        T[4 * i + 3] = TD(p[i]);
     }
 }
 
@@ -238,10 +238,10 @@ static double pose_err(const mdyn_real *R, const mdyn_real *p, const double *T)
     double e = 0.0;
     for (int i = 0; i < 3; ++i) {
         for (int j = 0; j < 3; ++j) {
-            double d = fabs((double)R[3 * i + j] - T[4 * i + j]);
+            double d = fabs(TD(R[3 * i + j]) - T[4 * i + j]);
             if (!(d <= e)) e = d;
         }
-        double d = fabs((double)p[i] - T[4 * i + 3]);
+        double d = fabs(TD(p[i]) - T[4 * i + 3]);
         if (!(d <= e)) e = d;
     }
     return e;
@@ -251,26 +251,26 @@ static double pose_err(const mdyn_real *R, const mdyn_real *p, const double *T)
 static void dh_standard_h(const mdyn_dh_row *r, double q, double *T)
 {
     int rev = (r->type == MDYN_JOINT_REVOLUTE);
-    double th = (double)r->theta + (rev ? q : 0.0);
-    double d = (double)r->d + (rev ? 0.0 : q);
+    double th = TD(r->theta) + (rev ? q : 0.0);
+    double d = TD(r->d) + (rev ? 0.0 : q);
     double A[16];
     h_rotz(th, T);
     h_trans(0.0, 0.0, d, A);
     h_apply(T, A);
-    h_trans((double)r->a, 0.0, 0.0, A);
+    h_trans(TD(r->a), 0.0, 0.0, A);
     h_apply(T, A);
-    h_rotx((double)r->alpha, A);
+    h_rotx(TD(r->alpha), A);
     h_apply(T, A);
 }
 
 static void dh_modified_h(const mdyn_dh_row *r, double q, double *T)
 {
     int rev = (r->type == MDYN_JOINT_REVOLUTE);
-    double th = (double)r->theta + (rev ? q : 0.0);
-    double d = (double)r->d + (rev ? 0.0 : q);
+    double th = TD(r->theta) + (rev ? q : 0.0);
+    double d = TD(r->d) + (rev ? 0.0 : q);
     double A[16];
-    h_rotx((double)r->alpha, T);
-    h_trans((double)r->a, 0.0, 0.0, A);
+    h_rotx(TD(r->alpha), T);
+    h_trans(TD(r->a), 0.0, 0.0, A);
     h_apply(T, A);
     h_rotz(th, A);
     h_apply(T, A);
@@ -334,7 +334,7 @@ static void test_add_joint_indices_and_defaults(void **state)
         assert_true(j->viscous == 0);
         assert_true(j->coulomb == 0);
         /* coulomb_rate holds 1 / coulomb_velocity */
-        ASSERT_LE(fabs((double)j->coulomb_rate * (double)MDYN_DEFAULT_COULOMB_VELOCITY - 1.0),
+        ASSERT_LE(fabs(TD(j->coulomb_rate) * (double)MDYN_DEFAULT_COULOMB_VELOCITY - 1.0),
                   ROUND_TOL);
         assert_true(j->q_min == -MDYN_NO_LIMIT);
         assert_true(j->q_max == MDYN_NO_LIMIT);
@@ -395,13 +395,13 @@ static void test_axis_renormalised(void **state)
         for (int s = 0; s < 2; ++s) {
             mdyn_real a[3];
             double ad[3], n2 = 0.0, len;
-            for (int k = 0; k < 3; ++k) a[k] = (mdyn_real)(dirs[d][k] * scales[s]);
+            for (int k = 0; k < 3; ++k) a[k] = TR(dirs[d][k] * scales[s]);
             to_d(a, ad, 3);
             len = sqrt(ad[0] * ad[0] + ad[1] * ad[1] + ad[2] * ad[2]);
             for (int k = 0; k < 3; ++k) ad[k] /= len;
             mdyn_model_init(&m);
             assert_int_equal(mdyn_model_add_joint(&m, -1, MDYN_JOINT_REVOLUTE, ident, zero3, a), 0);
-            for (int k = 0; k < 3; ++k) n2 += (double)m.joint[0].axis[k] * (double)m.joint[0].axis[k];
+            for (int k = 0; k < 3; ++k) n2 += TD(m.joint[0].axis[k]) * TD(m.joint[0].axis[k]);
             ASSERT_LE(worst_update(&worst_n, fabs(n2 - 1.0)), NORM_TOL);
             /* direction kept */
             ASSERT_LE(worst_update(&worst_d, max_abs_diff(m.joint[0].axis, ad, 3)), NORM_TOL);
@@ -432,7 +432,7 @@ static void test_set_link_inertia(void **state)
         assert_memory_equal(m.joint[j].link.inertia, in, sizeof in);
         to_d(com, cd, 3);
         to_d(in, id, 6);
-        expected_body((double)mass, cd, id, ref);
+        expected_body(TD(mass), cd, id, ref);
         body_to_array(&m.joint[j].body, got);
         ASSERT_LE(worst_update(&worst, tu_rel_err_d(got, ref, 10, 1e-12)), ROUND_TOL);
     }
@@ -456,7 +456,7 @@ static void test_rpy_to_matrix(void **state)
         double T[9], E[9], Rd[9], RRt[9], Rt[9];
         mul33(Rz, Ry, T);
         mul33(T, Rx, E);
-        assert_int_equal(mdyn_rpy_to_matrix((mdyn_real)r, (mdyn_real)p, (mdyn_real)y, R), MDYN_OK);
+        assert_int_equal(mdyn_rpy_to_matrix(TR(r), TR(p), TR(y), R), MDYN_OK);
         ASSERT_LE(worst_update(&worst, max_abs_diff(R, E, 9)), ROUND_TOL);
         to_d(R, Rd, 9);
         for (int i = 0; i < 3; ++i)
@@ -471,10 +471,10 @@ static void test_rpy_to_matrix(void **state)
         ASSERT_LE(worst_update(&worst_o, o), ROUND_TOL);
     }
     /* Convention spot checks: yaw maps x to y, roll maps y to z. */
-    assert_int_equal(mdyn_rpy_to_matrix(0, 0, (mdyn_real)(PI / 2), R), MDYN_OK);
-    ASSERT_LE(fabs((double)R[3] - 1.0) + fabs((double)R[0]) + fabs((double)R[6]), ROUND_TOL);
-    assert_int_equal(mdyn_rpy_to_matrix((mdyn_real)(PI / 2), 0, 0, R), MDYN_OK);
-    ASSERT_LE(fabs((double)R[7] - 1.0) + fabs((double)R[1]) + fabs((double)R[4]), ROUND_TOL);
+    assert_int_equal(mdyn_rpy_to_matrix(0, 0, TR(PI / 2), R), MDYN_OK);
+    ASSERT_LE(fabs(TD(R[3]) - 1.0) + fabs(TD(R[0])) + fabs(TD(R[6])), ROUND_TOL);
+    assert_int_equal(mdyn_rpy_to_matrix(TR(PI / 2), 0, 0, R), MDYN_OK);
+    ASSERT_LE(fabs(TD(R[7]) - 1.0) + fabs(TD(R[1])) + fabs(TD(R[4])), ROUND_TOL);
     print_message("    rpy: worst entry err %.3e, worst orthonormality %.3e\n", worst, worst_o);
 }
 
@@ -528,7 +528,7 @@ static void test_inertia_in_frame(void **state)
         assert_int_equal(mdyn_model_set_link_inertia(&b, j, mass, com2, in2), MDYN_OK);
         /* stored link parameters are in the joint frame */
         inertia_to_array(&a.joint[j].link, ga);
-        ref[0] = (double)mass;
+        ref[0] = TD(mass);
         memcpy(ref + 1, c2, sizeof c2);
         memcpy(ref + 4, i2, sizeof i2);
         ASSERT_LE(worst_update(&worst, tu_rel_err_d(ga, ref, 10, 1e-12)), ROUND_TOL);
@@ -544,7 +544,7 @@ static void test_inertia_in_frame(void **state)
 /* The link inertia of joint j of m, in double. */
 static void link_d(const mdyn_model *m, int j, double *mass, double *c, double *I)
 {
-    *mass = (double)m->joint[j].link.mass;
+    *mass = TD(m->joint[j].link.mass);
     to_d(m->joint[j].link.com, c, 3);
     to_d(m->joint[j].link.inertia, I, 6);
 }
@@ -573,7 +573,7 @@ static void test_merge_fixed_body(void **state)
         to_d(com, cd, 3);
         to_d(in, id, 6);
         body_to_frame(Rd, pd, cd, id, c2, i2);
-        combine(m1, c1, I1, (double)mass, c2, i2, &mt, ct, It);
+        combine(m1, c1, I1, TD(mass), c2, i2, &mt, ct, It);
         assert_int_equal(mdyn_model_merge_fixed_body(&a, j, R, p, mass, com, in), MDYN_OK);
         inertia_to_array(&a.joint[j].link, got);
         ref[0] = mt;
@@ -582,7 +582,7 @@ static void test_merge_fixed_body(void **state)
         ASSERT_LE(worst_update(&worst, tu_rel_err_d(got, ref, 10, 1e-12)), ROUND_TOL);
         to_r(ct, cr, 3);
         to_r(It, ir, 6);
-        assert_int_equal(mdyn_model_set_link_inertia(&b, j, (mdyn_real)mt, cr, ir), MDYN_OK);
+        assert_int_equal(mdyn_model_set_link_inertia(&b, j, TR(mt), cr, ir), MDYN_OK);
         body_to_array(&a.joint[j].body, got);
         body_to_array(&b.joint[j].body, gb);
         ASSERT_LE(worst_update(&worst, tu_rel_err(got, gb, 10, 1e-12)), ROUND_TOL);
@@ -607,13 +607,13 @@ static void test_merge_fixed_body(void **state)
         to_d(com, cd, 3);
         to_d(in, id, 6);
         body_to_frame(Rd, pd, cd, id, c2, i2);
-        combine(m1, c1, I1, (double)mass, c2, i2, &mt, ct, It);
+        combine(m1, c1, I1, TD(mass), c2, i2, &mt, ct, It);
         to_r(ct, cr, 3);
         to_r(It, ir, 6);
         tu_random_vector(q, 2, 2.0);
         assert_int_equal(mdyn_gravity(&a, &d, q, g0), MDYN_OK);
         assert_int_equal(mdyn_model_merge_fixed_body(&a, 1, R, p, mass, com, in), MDYN_OK);
-        assert_int_equal(mdyn_model_set_link_inertia(&b, 1, (mdyn_real)mt, cr, ir), MDYN_OK);
+        assert_int_equal(mdyn_model_set_link_inertia(&b, 1, TR(mt), cr, ir), MDYN_OK);
         assert_int_equal(mdyn_gravity(&a, &d, q, ga), MDYN_OK);
         assert_int_equal(mdyn_gravity(&b, &d, q, gb), MDYN_OK);
         assert_true(tu_rel_err(ga, g0, 2, 1e-9) > 1e-3); /* the merge mattered */
@@ -691,10 +691,10 @@ static void test_payload(void **state)
         link_d(&c, j, &m1, c1, I1);
         to_d(com, cd, 3);
         to_d(in, id, 6);
-        combine(m1, c1, I1, (double)mass, cd, id, &mt, ct, It);
+        combine(m1, c1, I1, TD(mass), cd, id, &mt, ct, It);
         to_r(ct, cr, 3);
         to_r(It, ir, 6);
-        assert_int_equal(mdyn_model_set_link_inertia(&c, j, (mdyn_real)mt, cr, ir), MDYN_OK);
+        assert_int_equal(mdyn_model_set_link_inertia(&c, j, TR(mt), cr, ir), MDYN_OK);
         assert_int_equal(mdyn_gravity(&c, &d, q, gc), MDYN_OK);
         assert_int_equal(mdyn_mass_matrix(&c, &md, q, Mc), MDYN_OK);
         ASSERT_LE(worst_update(&worst, tu_rel_err(g1, gc, 4, 1e-9)), TU_TOL_TIGHT);
@@ -732,10 +732,10 @@ static void random_dh_rows(mdyn_dh_row rows[DH_N])
 {
     for (int i = 0; i < DH_N; ++i) {
         rows[i].type = (i == 2) ? MDYN_JOINT_PRISMATIC : MDYN_JOINT_REVOLUTE;
-        rows[i].a = (mdyn_real)tu_uniform(-0.5, 0.5);
-        rows[i].alpha = (mdyn_real)tu_uniform(-PI, PI);
-        rows[i].d = (mdyn_real)tu_uniform(-0.5, 0.5);
-        rows[i].theta = (mdyn_real)tu_uniform(-PI, PI);
+        rows[i].a = TR(tu_uniform(-0.5, 0.5));
+        rows[i].alpha = TR(tu_uniform(-PI, PI));
+        rows[i].d = TR(tu_uniform(-0.5, 0.5));
+        rows[i].theta = TR(tu_uniform(-PI, PI));
     }
 }
 
@@ -800,9 +800,9 @@ static void test_dh_chains(void **state)
             h_ident(Ts);
             h_ident(Tm);
             for (int i = 0; i < DH_N; ++i) {
-                dh_standard_h(&rows[i], (double)q[i], A);
+                dh_standard_h(&rows[i], TD(q[i]), A);
                 h_apply(Ts, A);
-                dh_modified_h(&rows[i], (double)q[i], A);
+                dh_modified_h(&rows[i], TD(q[i]), A);
                 h_apply(Tm, A);
                 lib_dh_frame(&ms, MDYN_DH_STANDARD, &rows[i], q, i, R, p);
                 ASSERT_LE(worst_update(&worst, pose_err(R, p, Ts)), DH_TOL);
@@ -818,7 +818,7 @@ static void test_dh_chains(void **state)
                 h_from_pose(R0, p0, T0);
                 h_ident(Tq);
                 for (int i = 0; i < DH_N; ++i) {
-                    dh_modified_h(&rows[i], (double)q[i + 1], A);
+                    dh_modified_h(&rows[i], TD(q[i + 1]), A);
                     h_apply(Tq, A);
                 }
                 h_mul(T0, Tq, Tq);
@@ -835,12 +835,12 @@ static void test_dh_chains(void **state)
                 assert_int_equal(mdyn_model_add_dh_chain(&mm2, MDYN_DH_MODIFIED, -1, mrows, DH_N), 0);
                 lib_dh_frame(&ms, MDYN_DH_STANDARD, &rows[DH_N - 1], q, DH_N - 1, R, p);
                 lib_dh_frame(&mm2, MDYN_DH_MODIFIED, &mrows[DH_N - 1], q, DH_N - 1, R2, p2);
-                h_trans((double)rows[DH_N - 1].a, 0.0, 0.0, Tt);
-                h_rotx((double)rows[DH_N - 1].alpha, B);
+                h_trans(TD(rows[DH_N - 1].a), 0.0, 0.0, Tt);
+                h_rotx(TD(rows[DH_N - 1].alpha), B);
                 h_apply(Tt, B);
                 for (int i = 0; i < 3; ++i) {
-                    for (int j = 0; j < 3; ++j) Rt[3 * i + j] = (mdyn_real)Tt[4 * i + j];
-                    pt[i] = (mdyn_real)Tt[4 * i + 3];
+                    for (int j = 0; j < 3; ++j) Rt[3 * i + j] = TR(Tt[4 * i + j]);
+                    pt[i] = TR(Tt[4 * i + 3]);
                 }
                 mdyn_real R3[9], p3[3];
                 double Tstd[16];
@@ -859,9 +859,9 @@ static void test_dh_chains(void **state)
         h_ident(T);
         ASSERT_LE(pose_err(R, p, T), 0.0);
         assert_int_equal(mdyn_dh_link_frame(MDYN_DH_STANDARD, &rows[i], R, p), MDYN_OK);
-        h_trans((double)rows[i].a, 0.0,
-                (rows[i].type == MDYN_JOINT_REVOLUTE) ? (double)rows[i].d : 0.0, T);
-        h_rotx((double)rows[i].alpha, A);
+        h_trans(TD(rows[i].a), 0.0,
+                (rows[i].type == MDYN_JOINT_REVOLUTE) ? TD(rows[i].d) : 0.0, T);
+        h_rotx(TD(rows[i].alpha), A);
         h_apply(T, A);
         ASSERT_LE(worst_update(&worst, pose_err(R, p, T)), ROUND_TOL);
     }
@@ -890,10 +890,10 @@ static void test_setters(void **state)
                                              MDYN_REAL_C(0.03)), MDYN_OK);
     assert_true(m.joint[0].viscous == MDYN_REAL_C(0.1));
     assert_true(m.joint[0].coulomb == MDYN_REAL_C(0.2));
-    ASSERT_LE(fabs((double)m.joint[0].coulomb_rate * (double)MDYN_REAL_C(0.03) - 1.0), ROUND_TOL);
+    ASSERT_LE(fabs(TD(m.joint[0].coulomb_rate) * TD(MDYN_REAL_C(0.03)) - 1.0), ROUND_TOL);
     assert_int_equal(mdyn_model_set_friction(&m, 1, 0, 0, MDYN_REAL_C(1e-6)), MDYN_OK);
     assert_true(m.joint[1].viscous == 0 && m.joint[1].coulomb == 0);
-    ASSERT_LE(fabs((double)m.joint[1].coulomb_rate * (double)MDYN_REAL_C(1e-6) - 1.0), ROUND_TOL);
+    ASSERT_LE(fabs(TD(m.joint[1].coulomb_rate) * TD(MDYN_REAL_C(1e-6)) - 1.0), ROUND_TOL);
 
     assert_int_equal(mdyn_model_set_limits(&m, 2, MDYN_REAL_C(-1.5), MDYN_REAL_C(2.5),
                                            MDYN_REAL_C(3.0), MDYN_REAL_C(40.0)), MDYN_OK);

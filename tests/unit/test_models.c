@@ -105,7 +105,7 @@ static void test_lecture_numbers(void **state)
     static const double M_ref[4] = {5.0, 2.0, 2.0, 1.0};
     static const double G_ref[2] = {29.4, 9.8};
     const double tol = MDYN_SCALAR_IS_DOUBLE ? 1e-12 : 2e-5;
-    mdyn_real q[2] = {(mdyn_real)1.5707963267948966, 0};
+    mdyn_real q[2] = {MDYN_REAL_C(1.5707963267948966), 0};
     mdyn_real M[4], G[2];
     (void)state;
     assert_int_equal(mdyn_model_lecture_point_mass(&ma), MDYN_OK);
@@ -141,13 +141,13 @@ static void test_puma_motor_terms(void **state)
     (void)state;
     assert_int_equal(mdyn_model_puma560(&ma), MDYN_OK);
     assert_int_equal(ma.n, 6);
-    assert_true(fabs((double)ma.joint[0].armature - 200e-6 * 62.6111 * 62.6111) <= tol * 1.0);
-    assert_true(fabs((double)ma.joint[0].viscous - 1.48e-3 * 62.6111 * 62.6111) <= tol * 10.0);
-    assert_true(fabs((double)ma.joint[0].coulomb - 62.6111 * 0.415) <= tol * 30.0);
-    assert_true(fabs((double)ma.joint[5].armature - 33e-6 * 76.686 * 76.686) <= tol);
-    assert_true(fabs((double)ma.joint[5].coulomb - 76.686 * 0.5 * (3.96e-3 + 10.5e-3)) <= tol);
-    assert_true(fabs((double)ma.joint[1].q_min + 45.0 * 0.017453292519943295) <= tol);
-    assert_true(fabs((double)ma.joint[1].q_max - 225.0 * 0.017453292519943295) <= tol);
+    assert_true(fabs(TD(ma.joint[0].armature) - 200e-6 * 62.6111 * 62.6111) <= tol * 1.0);
+    assert_true(fabs(TD(ma.joint[0].viscous) - 1.48e-3 * 62.6111 * 62.6111) <= tol * 10.0);
+    assert_true(fabs(TD(ma.joint[0].coulomb) - 62.6111 * 0.415) <= tol * 30.0);
+    assert_true(fabs(TD(ma.joint[5].armature) - 33e-6 * 76.686 * 76.686) <= tol);
+    assert_true(fabs(TD(ma.joint[5].coulomb) - 76.686 * 0.5 * (3.96e-3 + 10.5e-3)) <= tol);
+    assert_true(fabs(TD(ma.joint[1].q_min) + 45.0 * 0.017453292519943295) <= tol);
+    assert_true(fabs(TD(ma.joint[1].q_max) - 225.0 * 0.017453292519943295) <= tol);
     /* Mass 17.4 + 4.8 + 0.82 + 0.34 + 0.09 beyond joint 1. */
     assert_true(fabs((double)(ma.joint[1].link.mass + ma.joint[2].link.mass + ma.joint[3].link.mass +
                               ma.joint[4].link.mass + ma.joint[5].link.mass) -
@@ -167,24 +167,24 @@ static void test_puma_motor_terms(void **state)
  */
 static void test_panda_dh_equals_urdf(void **state)
 {
-    static const mdyn_real hand_com[3] = {(mdyn_real)-0.01, 0, (mdyn_real)0.03};
-    static const mdyn_real hand_I[6] = {(mdyn_real)0.001, 0, 0, (mdyn_real)0.0025, 0, (mdyn_real)0.0017};
+    static const mdyn_real hand_com[3] = {MDYN_REAL_C(-0.01), 0, MDYN_REAL_C(0.03)};
+    static const mdyn_real hand_I[6] = {MDYN_REAL_C(0.001), 0, 0, MDYN_REAL_C(0.0025), 0, MDYN_REAL_C(0.0017)};
     static const mdyn_real finger_com[3] = {0, 0, 0};
-    static const mdyn_real finger_I[6] = {(mdyn_real)2.375e-6, 0, 0,
-                                          (mdyn_real)2.375e-6, 0, (mdyn_real)7.5e-7};
-    static const mdyn_real hand_p[3] = {0, 0, (mdyn_real)0.107};
-    static const mdyn_real finger_p[3] = {0, 0, (mdyn_real)(0.107 + 0.0584)};
+    static const mdyn_real finger_I[6] = {MDYN_REAL_C(2.375e-6), 0, 0,
+                                          MDYN_REAL_C(2.375e-6), 0, MDYN_REAL_C(7.5e-7)};
+    static const mdyn_real hand_p[3] = {0, 0, MDYN_REAL_C(0.107)};
+    static const mdyn_real finger_p[3] = {0, 0, MDYN_REAL_CE(0.107 + 0.0584)};
     mdyn_real R[9];
     double e;
     (void)state;
     tu_seed(42);
     assert_int_equal(mdyn_model_panda(&ma), MDYN_OK);
-    assert_int_equal(mdyn_rpy_to_matrix(0, 0, (mdyn_real)-0.7853981633974483, R), MDYN_OK);
-    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, hand_p, (mdyn_real)0.73, hand_com, hand_I),
+    assert_int_equal(mdyn_rpy_to_matrix(0, 0, MDYN_REAL_C(-0.7853981633974483), R), MDYN_OK);
+    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, hand_p, MDYN_REAL_C(0.73), hand_com, hand_I),
                      MDYN_OK);
-    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, finger_p, (mdyn_real)0.015, finger_com, finger_I),
+    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, finger_p, MDYN_REAL_C(0.015), finger_com, finger_I),
                      MDYN_OK);
-    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, finger_p, (mdyn_real)0.015, finger_com, finger_I),
+    assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, finger_p, MDYN_REAL_C(0.015), finger_com, finger_I),
                      MDYN_OK);
     assert_int_equal(mdyn_model_panda_urdf(&mb), MDYN_OK);
     e = compare_models(&ma, &mb, 200);
@@ -231,7 +231,7 @@ static void test_frame_pose(void **state)
     assert_int_equal(mdyn_model_panda_urdf(&ma), MDYN_OK);
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, &mdyn_model_panda_urdf_tips[0], R, p), MDYN_OK);
     assert_true(tu_rel_err_d(p, p_ref, 3, 1.0) <= (MDYN_SCALAR_IS_DOUBLE ? 1e-12 : 1e-6));
-    assert_true(fabs((double)R[8] + 1.0) <= 1e-6); /* tool z points down */
+    assert_true(fabs(TD(R[8]) + 1.0) <= 1e-6); /* tool z points down */
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, NULL, R, p), MDYN_ERR_NULL);
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, &mdyn_model_panda_urdf_tips[0], NULL, p), MDYN_ERR_NULL);
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, &mdyn_model_panda_urdf_tips[0], R, NULL), MDYN_ERR_NULL);
@@ -243,9 +243,12 @@ static void test_frame_pose(void **state)
 static void test_from_desc_errors(void **state)
 {
     mdyn_joint_desc rows[2];
-    static const mdyn_real g[3] = {0, 0, (mdyn_real)-9.81};
-    static const mdyn_real bad_g[3] = {0, 0, (mdyn_real)INFINITY};
+    static const mdyn_real g[3] = {0, 0, MDYN_REAL_C(-9.81)};
+    mdyn_real bad_g[3];
     (void)state;
+    bad_g[0] = MDYN_REAL_C(0.0);
+    bad_g[1] = MDYN_REAL_C(0.0);
+    bad_g[2] = tu_inf();
     rows[0] = mdyn_model_mit_arm3_urdf_joints[0];
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
     assert_int_equal(mdyn_model_from_desc(NULL, g, rows, 2), MDYN_ERR_NULL);
@@ -278,7 +281,7 @@ static void test_from_desc_errors(void **state)
     /* NULL gravity keeps the default. */
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
     assert_int_equal(mdyn_model_from_desc(&ma, NULL, rows, 2), MDYN_OK);
-    assert_true(ma.gravity[2] == (mdyn_real)-9.81);
+    assert_true(ma.gravity[2] == MDYN_REAL_C(-9.81));
 }
 
 int main(void)

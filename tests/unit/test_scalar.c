@@ -24,10 +24,10 @@ static void check_angle(double x, double *worst)
 {
     mdyn_real s, c;
     double es, ec;
-    mdyn_sincos((mdyn_real)x, &s, &c);
+    mdyn_sincos(TR(x), &s, &c);
     /* Reference: libm in double at the angle actually passed. */
-    es = fabs((double)s - sin((double)(mdyn_real)x));
-    ec = fabs((double)c - cos((double)(mdyn_real)x));
+    es = fabs(TD(s) - sin(TD(TR(x))));
+    ec = fabs(TD(c) - cos(TD(TR(x))));
     if (es > *worst) *worst = es;
     if (ec > *worst) *worst = ec;
     if (es > SINCOS_TOL || ec > SINCOS_TOL)
@@ -71,10 +71,10 @@ static void test_sincos_nonfinite(void **state)
 {
     mdyn_real s, c;
     (void)state;
-    mdyn_sincos((mdyn_real)NAN, &s, &c);
-    assert_true(isnan((double)s) && isnan((double)c));
-    mdyn_sincos((mdyn_real)INFINITY, &s, &c);
-    assert_true(isnan((double)s) && isnan((double)c));
+    mdyn_sincos(tu_nan(), &s, &c);
+    assert_true(isnan(TD(s)) && isnan(TD(c)));
+    mdyn_sincos(tu_inf(), &s, &c);
+    assert_true(isnan(TD(s)) && isnan(TD(c)));
 }
 
 static void test_rsqrt_near_one(void **state)
@@ -83,8 +83,8 @@ static void test_rsqrt_near_one(void **state)
     (void)state;
     for (i = -100; i <= 100; ++i) {
         double x = 1.0 + i * 1e-7;
-        double y = (double)mdyn_rsqrt_near_one((mdyn_real)x);
-        double ref = 1.0 / sqrt((double)(mdyn_real)x);
+        double y = TD(mdyn_rsqrt_near_one(TR(x)));
+        double ref = 1.0 / sqrt(TD(TR(x)));
         /* Two Newton steps from 1 leave only rounding: a few ulp. */
         assert_true(fabs(y - ref) <= (MDYN_SCALAR_IS_DOUBLE ? 4e-16 : 2.4e-7));
     }

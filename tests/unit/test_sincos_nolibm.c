@@ -17,6 +17,7 @@
 #include "../../src/sincos.c"
 
 #include "mdyn/mdyn_models.h"
+#include "test_real.h"
 
 #if MDYN_SCALAR_IS_DOUBLE
 #define BEYOND 2.0e6
@@ -34,9 +35,9 @@ static void test_in_range_unchanged(void **state)
         const double a = (double)k * 0.0371;
         mdyn_real s;
         mdyn_real c;
-        mdyn_sincos((mdyn_real)a, &s, &c);
-        assert_true(fabs((double)s - sin((double)(mdyn_real)a)) <= TOL);
-        assert_true(fabs((double)c - cos((double)(mdyn_real)a)) <= TOL);
+        mdyn_sincos(TR(a), &s, &c);
+        assert_true(fabs(TD(s) - sin(TD(TR(a)))) <= TOL);
+        assert_true(fabs(TD(c) - cos(TD(TR(a)))) <= TOL);
     }
 }
 
@@ -45,11 +46,11 @@ static void test_beyond_range_is_nan(void **state)
     mdyn_real s;
     mdyn_real c;
     (void)state;
-    mdyn_sincos((mdyn_real)BEYOND, &s, &c);
+    mdyn_sincos(TR(BEYOND), &s, &c);
     assert_true(isnan(s) && isnan(c));
-    mdyn_sincos((mdyn_real)-BEYOND, &s, &c);
+    mdyn_sincos(TR(-BEYOND), &s, &c);
     assert_true(isnan(s) && isnan(c));
-    mdyn_sincos((mdyn_real)INFINITY, &s, &c);
+    mdyn_sincos(tu_inf(), &s, &c);
     assert_true(isnan(s) && isnan(c));
 }
 
@@ -64,11 +65,11 @@ static void test_algorithms_report_it(void **state)
     (void)state;
     assert_int_equal(mdyn_model_mit_arm3(&m), MDYN_OK);
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_OK);
-    q[0] = (mdyn_real)BEYOND;
+    q[0] = TR(BEYOND);
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_ERR_NONFINITE_RESULT);
-    for (j = 0; j < m.n; ++j) assert_true(tau[j] == (mdyn_real)0.0);
+    for (j = 0; j < m.n; ++j) assert_true(tau[j] == MDYN_REAL_C(0.0));
     assert_int_equal(mdyn_rnea(&m, &d, q, qd, qd, NULL, tau), MDYN_ERR_NONFINITE_RESULT);
-    for (j = 0; j < m.n; ++j) assert_true(tau[j] == (mdyn_real)0.0);
+    for (j = 0; j < m.n; ++j) assert_true(tau[j] == MDYN_REAL_C(0.0));
 }
 
 int main(void)
