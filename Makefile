@@ -104,7 +104,7 @@ CAN_SRCS      := $(wildcard can/*.c)
 CONTROL_SRCS  := $(wildcard control/*.c)
 SIM_SRCS      := $(wildcard sim/*.c)
 DRIVERS_SRCS  := $(wildcard drivers/socketcan/*.c)
-PROGRAM_MAINS := programs/gravcomp.c programs/virtual_arm.c
+PROGRAM_MAINS := programs/gravcomp.c programs/virtual_arm.c programs/mdyn_model2c.c
 PROGRAMS_SRCS := $(filter-out $(PROGRAM_MAINS),$(wildcard programs/*.c))
 
 INC_CORE     := -Iinclude

@@ -20,6 +20,30 @@
 
 #include "mdyn/mdyn.h"
 
+/* The internal symbols carry the build's settings like the public ones
+ * (mdyn_config.h), so that libraries of two builds - a double reference and
+ * a fixed-point one - link into one host program (tests/accuracy). */
+#define mdyni_all_finite MDYN_CORE_API(mdyni_all_finite)
+#define mdyni_axis_plane MDYN_CORE_API(mdyni_axis_plane)
+#define mdyni_body_from_parts MDYN_CORE_API(mdyni_body_from_parts)
+#define mdyni_check_axis MDYN_CORE_API(mdyni_check_axis)
+#define mdyni_check_inertia MDYN_CORE_API(mdyni_check_inertia)
+#define mdyni_check_joint_params MDYN_CORE_API(mdyni_check_joint_params)
+#define mdyni_check_limits MDYN_CORE_API(mdyni_check_limits)
+#define mdyni_check_rotation MDYN_CORE_API(mdyni_check_rotation)
+#define mdyni_classify_axis MDYN_CORE_API(mdyni_classify_axis)
+#define mdyni_first_nonfinite MDYN_CORE_API(mdyni_first_nonfinite)
+#define mdyni_inertia_to_mat6 MDYN_CORE_API(mdyni_inertia_to_mat6)
+#define mdyni_inertia_to_parent_add MDYN_CORE_API(mdyni_inertia_to_parent_add)
+#define mdyni_joint_xform MDYN_CORE_API(mdyni_joint_xform)
+#define mdyni_mat6_to_parent_add MDYN_CORE_API(mdyni_mat6_to_parent_add)
+#define mdyni_path_to_root MDYN_CORE_API(mdyni_path_to_root)
+#define mdyni_pose_step MDYN_CORE_API(mdyni_pose_step)
+#define mdyni_rnea_core MDYN_CORE_API(mdyni_rnea_core)
+#define mdyni_sym3_rotate_t MDYN_CORE_API(mdyni_sym3_rotate_t)
+#define mdyni_sym6_to_parent_add MDYN_CORE_API(mdyni_sym6_to_parent_add)
+#define mdyni_zero MDYN_CORE_API(mdyni_zero)
+
 #define ZERO MDYN_REAL_C(0.0)
 #define ONE MDYN_REAL_C(1.0)
 

@@ -15,7 +15,8 @@ static int accel(const mdyn_model *model, mdyn_fd_data *data, const mdyn_real *q
         return rc;
     }
     for (i = 0; i < n; ++i) {
-        net[i] = mdyn_sub(tau[i], net[i]);
+        /* a non-finite tau passes unchanged: in fixed point, rail - friction would be finite */
+        net[i] = mdyn_isfinite(tau[i]) ? mdyn_sub(tau[i], net[i]) : tau[i];
     }
     return mdyn_forward_dynamics(model, data, q, qd, net, fext, qdd);
 }

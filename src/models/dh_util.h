@@ -22,6 +22,7 @@ typedef struct mdyn_dh_link {
  * link's inertia through mdyn_dh_link_frame(). MDYN_OK or the first error
  * (m reset to empty on error). count <= MDYN_MAX_DOF.
  */
+#define mdyni_models_build_dh MDYN_CORE_API(mdyni_models_build_dh)
 int mdyni_models_build_dh(mdyn_model *m, mdyn_dh_convention conv, const mdyn_dh_link links[], int count);
 
 #endif /* MDYN_MODELS_DH_UTIL_H */

@@ -119,8 +119,14 @@ void tu_random_vector(mdyn_real *x, int n, double scale)
     for (i = 0; i < n; ++i) x[i] = TR(tu_uniform(-scale, scale));
 }
 
-static const mdyn_real identity3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-static const mdyn_real axis_z[3] = {0, 0, 1};
+/* Every constant through MDYN_REAL_C: a bare 1 would be one step (2^-16)
+ * in the fixed-point build. */
+static const mdyn_real identity3[9] = {
+    MDYN_REAL_C(1.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+    MDYN_REAL_C(0.0), MDYN_REAL_C(1.0), MDYN_REAL_C(0.0),
+    MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(1.0),
+};
+static const mdyn_real axis_z[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(1.0)};
 
 static void lecture_arm(mdyn_model *m, double m1, double m2, double l1, double l2,
                         double g, int distributed)
@@ -128,11 +134,16 @@ static void lecture_arm(mdyn_model *m, double m1, double m2, double l1, double l
     /* Point masses hang along -y at q = 0; rods lie along +x. */
     const double dir[3] = {distributed ? 1.0 : 0.0, distributed ? 0.0 : -1.0, 0.0};
     const double frac = distributed ? 0.5 : 1.0;
-    mdyn_real p0[3] = {0, 0, 0}, p1[3], c1[3], c2[3];
-    mdyn_real I1[6] = {0, 0, 0, 0, 0, 0}, I2[6] = {0, 0, 0, 0, 0, 0};
-    mdyn_real grav[3] = {0, TR(-g), 0};
+    mdyn_real p0[3], p1[3], c1[3], c2[3], I1[6], I2[6];
+    mdyn_real grav[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     int k;
+    grav[1] = TR(-g);
+    for (k = 0; k < 6; ++k) {
+        I1[k] = MDYN_REAL_C(0.0);
+        I2[k] = MDYN_REAL_C(0.0);
+    }
     for (k = 0; k < 3; ++k) {
+        p0[k] = MDYN_REAL_C(0.0);
         p1[k] = TR(dir[k] * l1);
         c1[k] = TR(dir[k] * l1 * frac);
         c2[k] = TR(dir[k] * l2 * frac);

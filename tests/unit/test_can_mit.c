@@ -18,8 +18,13 @@
 
 #if MDYN_SCALAR_IS_DOUBLE
 #define TOL 1e-9
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define TOL 5e-5 /* a few float ulps of values up to 76 */
+#else
+/* Q16.16: a decoded value is rounded to the nearest 2^-16 (mdyn_real_from_count),
+ * so it is within half a step, 7.6e-6 (measured: 7.63e-6 on the p of the
+ * original reply); one step and a third, with margin. */
+#define TOL 2e-5
 #endif
 
 static const mdyn_mit_range *range_of(const char *name)
@@ -27,6 +32,19 @@ static const mdyn_mit_range *range_of(const char *name)
     const mdyn_mit_range *r = mdyn_mit_find_range(NULL, 0, name);
     assert_non_null(r);
     return r;
+}
+
+/* A command from doubles (a brace initialiser would take the raw integer
+ * in the fixed-point build). */
+static mdyn_mit_command cmd_of(double p, double v, double kp, double kd, double t)
+{
+    mdyn_mit_command c;
+    c.p = TR(p);
+    c.v = TR(v);
+    c.kp = TR(kp);
+    c.kd = TR(kd);
+    c.t = TR(t);
+    return c;
 }
 
 static void expect_near(double got, double want, double tol, const char *what)
@@ -49,7 +67,7 @@ static void expect_near(double got, double want, double tol, const char *what)
 static void test_command_zero(void **state)
 {
     static const uint8_t want[8] = {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF};
-    mdyn_mit_command c = {0, 0, 0, 0, 0};
+    mdyn_mit_command c = cmd_of(0, 0, 0, 0, 0);
     mdyn_can_frame f;
     uint32_t mask = 99;
     (void)state;
@@ -70,7 +88,7 @@ static void test_command_zero(void **state)
 static void test_command_values(void **state)
 {
     static const uint8_t want[8] = {0x8A, 0x3C, 0x7C, 0x01, 0x99, 0x33, 0x39, 0x54};
-    mdyn_mit_command c = {1, -2, 50, 1, 3};
+    mdyn_mit_command c = cmd_of(1, -2, 50, 1, 3);
     mdyn_can_frame f;
     (void)state;
     assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 0x23, &c, &f, NULL), MDYN_OK);
@@ -85,7 +103,7 @@ static void test_command_values(void **state)
 static void test_command_clamped(void **state)
 {
     static const uint8_t want[8] = {0xFF, 0xFF, 0x00, 0x00, 0x00, 0xFF, 0xFF, 0xFF};
-    mdyn_mit_command c = {100, -1000, -5, 10, 50};
+    mdyn_mit_command c = cmd_of(100, -1000, -5, 10, 50);
     mdyn_can_frame f;
     uint32_t mask = 0;
     (void)state;
@@ -95,10 +113,10 @@ static void test_command_clamped(void **state)
                                MDYN_MIT_CLAMP_T);
     /* Exactly at the limits is not clamping. */
     c.p = MDYN_REAL_C(12.5);
-    c.v = -65;
-    c.kp = 0;
-    c.kd = 5;
-    c.t = 18;
+    c.v = MDYN_REAL_C(-65.0);
+    c.kp = MDYN_REAL_C(0.0);
+    c.kd = MDYN_REAL_C(5.0);
+    c.t = MDYN_REAL_C(18.0);
     assert_int_equal(mdyn_mit_encode_command(range_of("mit-original"), 2, &c, &f, &mask), MDYN_OK);
     tc_expect_frame(&f, 2, 0, 8, want, "limit command");
     assert_int_equal(mask, 0);
@@ -114,10 +132,10 @@ static void test_command_nonfinite(void **state)
     (void)state;
     bad[0] = tu_nan();
     bad[1] = tu_inf();
-    bad[2] = -tu_inf();
+    bad[2] = tu_neg_inf();
     for (b = 0; b < 3; ++b) {
         for (field = 0; field < 5; ++field) {
-            mdyn_mit_command c = {0, 0, 0, 0, 0};
+            mdyn_mit_command c = cmd_of(0, 0, 0, 0, 0);
             mdyn_can_frame f;
             mdyn_can_frame before;
             memset(&f, 0xAA, sizeof f);
@@ -138,7 +156,7 @@ static void test_command_nonfinite(void **state)
 static void test_command_errors(void **state)
 {
     mdyn_mit_range bad = *range_of("dm4310");
-    mdyn_mit_command c = {0, 0, 0, 0, 0};
+    mdyn_mit_command c = cmd_of(0, 0, 0, 0, 0);
     mdyn_can_frame f;
     (void)state;
     assert_int_equal(mdyn_mit_encode_command(NULL, 1, &c, &f, NULL), MDYN_ERR_NULL);
@@ -151,8 +169,8 @@ static void test_command_errors(void **state)
     bad.kd_max = tu_nan();
     assert_int_equal(mdyn_mit_range_check(&bad), MDYN_ERR_CAN_BAD_CONFIG);
     bad = *range_of("dm4310");
-    bad.p_min = 1;
-    bad.p_max = -1;
+    bad.p_min = MDYN_REAL_C(1.0);
+    bad.p_max = MDYN_REAL_C(-1.0);
     assert_int_equal(mdyn_mit_range_check(&bad), MDYN_ERR_CAN_BAD_CONFIG);
     assert_int_equal(mdyn_mit_range_check(NULL), MDYN_ERR_NULL);
 }
@@ -413,7 +431,7 @@ static void test_encode_reply_errors(void **state)
     assert_int_equal(mdyn_mit_encode_reply(NULL, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f), MDYN_ERR_NULL);
     {
         mdyn_mit_range bad = *r;
-        rep.v = 0;
+        rep.v = MDYN_REAL_C(0.0);
         bad.p_max = tu_inf();
         assert_int_equal(mdyn_mit_encode_reply(&bad, MDYN_MIT_REPLY_DAMIAO, 1, &rep, &f),
                          MDYN_ERR_CAN_BAD_CONFIG);
@@ -422,36 +440,43 @@ static void test_encode_reply_errors(void **state)
 
 static void test_quantize(void **state)
 {
+    const mdyn_real lo = MDYN_REAL_C(-1.0);
+    const mdyn_real hi = MDYN_REAL_C(1.0);
     uint16_t u = 7;
     int clamped = 5;
     (void)state;
     /* 0 over [-1, 1] with 4 bits: trunc(1 * 15 / 2) = 7; decodes to 7 * 2 / 15 - 1 = -0.0666... */
-    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 4, &u, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(0.0), lo, hi, 4, &u, &clamped), MDYN_OK);
     assert_int_equal(u, 7);
     assert_int_equal(clamped, 0);
-    expect_near((double)mdyn_mit_dequantize(7, -1, 1, 4), -1.0 / 15.0, TOL, "dequantize");
-    assert_int_equal(mdyn_mit_quantize(2, -1, 1, 4, &u, &clamped), MDYN_OK);
+    expect_near(TD(mdyn_mit_dequantize(7, lo, hi, 4)), -1.0 / 15.0, TOL, "dequantize");
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(2.0), lo, hi, 4, &u, &clamped), MDYN_OK);
     assert_int_equal(u, 15);
     assert_int_equal(clamped, 1);
-    assert_int_equal(mdyn_mit_quantize(-2, -1, 1, 4, &u, NULL), MDYN_OK);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(-2.0), lo, hi, 4, &u, NULL), MDYN_OK);
     assert_int_equal(u, 0);
-    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 0, &u, NULL), MDYN_ERR_BAD_ARG);
-    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 17, &u, NULL), MDYN_ERR_BAD_ARG);
-    assert_int_equal(mdyn_mit_quantize(0, 1, 1, 8, &u, NULL), MDYN_ERR_BAD_ARG);
-    assert_int_equal(mdyn_mit_quantize(tu_nan(), -1, 1, 8, &u, NULL), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_mit_quantize(0, -1, 1, 8, NULL, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(0.0), lo, hi, 0, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(0.0), lo, hi, 17, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(0.0), hi, hi, 8, &u, NULL), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_mit_quantize(tu_nan(), lo, hi, 8, &u, NULL), MDYN_ERR_NONFINITE_ARG);
+    assert_int_equal(mdyn_mit_quantize(MDYN_REAL_C(0.0), lo, hi, 8, NULL, NULL), MDYN_ERR_NULL);
     /* Bits out of range decode to min; high bits of u are ignored. */
-    expect_near((double)mdyn_mit_dequantize(3, -1, 1, 0), -1.0, 0, "bits 0");
-    expect_near((double)mdyn_mit_dequantize(0xFFF0, -1, 1, 4), -1.0, TOL, "masked");
+    expect_near(TD(mdyn_mit_dequantize(3, lo, hi, 0)), -1.0, 0, "bits 0");
+    expect_near(TD(mdyn_mit_dequantize(0xFFF0, lo, hi, 4)), -1.0, TOL, "masked");
     /* Full scale: 2^16 - 1 decodes to max. */
-    expect_near((double)mdyn_mit_dequantize(0xFFFF, -12.5, 12.5, 16), 12.5, TOL, "max");
+    expect_near(TD(mdyn_mit_dequantize(0xFFFF, MDYN_REAL_C(-12.5), MDYN_REAL_C(12.5), 16)), 12.5, TOL, "max");
 }
 
 static void test_range_table(void **state)
 {
     const mdyn_mit_motor user[2] = {
-        {"my-motor", {-1, 1, -2, 2, -3, 3, 0, 10, 0, 1}},
-        {"ak80-6", {-4, 4, -5, 5, -6, 6, 0, 100, 0, 2}}, /* overrides the built-in entry */
+        {"my-motor",
+         {MDYN_REAL_C(-1.0), MDYN_REAL_C(1.0), MDYN_REAL_C(-2.0), MDYN_REAL_C(2.0), MDYN_REAL_C(-3.0),
+          MDYN_REAL_C(3.0), MDYN_REAL_C(0.0), MDYN_REAL_C(10.0), MDYN_REAL_C(0.0), MDYN_REAL_C(1.0)}},
+        /* overrides the built-in entry */
+        {"ak80-6",
+         {MDYN_REAL_C(-4.0), MDYN_REAL_C(4.0), MDYN_REAL_C(-5.0), MDYN_REAL_C(5.0), MDYN_REAL_C(-6.0),
+          MDYN_REAL_C(6.0), MDYN_REAL_C(0.0), MDYN_REAL_C(100.0), MDYN_REAL_C(0.0), MDYN_REAL_C(2.0)}},
     };
     const mdyn_mit_range *r;
     (void)state;
@@ -487,6 +512,68 @@ static void test_range_table(void **state)
     expect_near(TD(r->v_max), 30, 0, "fallback to built-in");
 }
 
+#if MDYN_SCALAR_IS_FIXED
+/*
+ * The fixed-point quantiser is integer arithmetic on the Q16.16 values: for
+ * every value of [-1, 1] (131,073 of them) the 16-bit field is exactly
+ * trunc((x + 1) * 65535 / 2) (computed in double, where it is exact: the
+ * operands have at most 33 significant bits), and every 16-bit field
+ * decodes to within half a step of u * 2 / 65535 - 1.
+ */
+static void test_fixed_quantizer_exact(void **state)
+{
+    const mdyn_real lo = MDYN_REAL_C(-1.0);
+    const mdyn_real hi = MDYN_REAL_C(1.0);
+    long k;
+    uint32_t u;
+    (void)state;
+    for (k = -65536; k <= 65536; ++k) {
+        const double x = (double)k / 65536.0;
+        uint16_t q = 0;
+        int clamped = 1;
+        assert_int_equal(mdyn_mit_quantize(TR(x), lo, hi, 16, &q, &clamped), MDYN_OK);
+        assert_int_equal(clamped, 0);
+        assert_int_equal(q, (uint16_t)floor((x + 1.0) * 65535.0 / 2.0));
+    }
+    for (u = 0; u <= 0xFFFFU; ++u) {
+        const double want = (double)u * 2.0 / 65535.0 - 1.0;
+        expect_near(TD(mdyn_mit_dequantize((uint16_t)u, lo, hi, 16)), want, 0.5 / 65536.0 + 1e-12, "dense");
+    }
+}
+
+/*
+ * The rails are the fixed-point non-finite values: a command or reply field
+ * on a rail is refused (test_command_nonfinite), but one step inside it is
+ * an ordinary (huge) value and is clamped. A range whose span does not fit
+ * in Q16.16 (max - min saturates) is refused as a bad configuration: the
+ * quantiser could not divide by it.
+ */
+static void test_fixed_rails(void **state)
+{
+    mdyn_mit_range wide = *range_of("dm4310");
+    mdyn_mit_command c = cmd_of(0, 0, 0, 0, 0);
+    mdyn_can_frame f;
+    uint32_t mask = 0;
+    (void)state;
+    c.p = MDYN_REAL_MAX;
+    c.t = MDYN_REAL_LOWEST;
+    assert_int_equal(mdyn_mit_encode_command(range_of("dm4310"), 1, &c, &f, &mask), MDYN_OK);
+    assert_int_equal(mask, MDYN_MIT_CLAMP_P | MDYN_MIT_CLAMP_T);
+    assert_int_equal(f.data[0], 0xFF);
+    assert_int_equal(f.data[1], 0xFF);
+    assert_int_equal(f.data[6] & 0x0F, 0);
+    assert_int_equal(f.data[7], 0);
+    wide.p_min = TR(-20000.0);
+    wide.p_max = TR(20000.0);
+    assert_int_equal(mdyn_mit_range_check(&wide), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_int_equal(mdyn_mit_encode_command(&wide, 1, &c, &f, NULL), MDYN_ERR_CAN_BAD_CONFIG);
+    /* A span that fits (32,000) is accepted. */
+    wide.p_min = TR(-16000.0);
+    wide.p_max = TR(16000.0);
+    assert_int_equal(mdyn_mit_range_check(&wide), MDYN_OK);
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -497,6 +584,9 @@ int main(void)
         cmocka_unit_test(test_reply_malformed),     cmocka_unit_test(test_round_trips),
         cmocka_unit_test(test_encode_reply_errors), cmocka_unit_test(test_quantize),
         cmocka_unit_test(test_range_table),
+#if MDYN_SCALAR_IS_FIXED
+        cmocka_unit_test(test_fixed_quantizer_exact), cmocka_unit_test(test_fixed_rails),
+#endif
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

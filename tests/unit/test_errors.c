@@ -27,17 +27,36 @@
 /* Huge but finite: a product with an O(1)..O(10) factor, or the sum of two,
  * overflows. */
 #define HUGE_LIN (0.75 * DBL_MAX)
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define HUGE_SQ 1e30
 #define HUGE_LIN (0.75 * (double)FLT_MAX)
+#else
+/* Q16.16 (range +-32768): 1000 squared is 1e6, and 0.75 of the range times
+ * a factor above 4/3, or doubled, leaves it. */
+#define HUGE_SQ 1000.0
+#define HUGE_LIN (0.75 * 32768.0)
 #endif
 
-static const mdyn_real ident[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-static const mdyn_real zero3[3] = {0, 0, 0};
-static const mdyn_real zero6[6] = {0, 0, 0, 0, 0, 0};
-static const mdyn_real axis_z[3] = {0, 0, 1};
+/* The smallest negative mass: -1e-30 rounds to zero in Q16.16, so the fixed
+ * build uses its most negative value above zero, one step. */
+#if MDYN_SCALAR_IS_FIXED
+#define TINY_NEG mdyn_neg(MDYN_REAL_EPS)
+#else
+#define TINY_NEG MDYN_REAL_C(-1e-30)
+#endif
+#define C0 MDYN_REAL_C(0.0)
+/* x += v and x *= v on reals, through the scalar layer. */
+#define BUMP(x, v) ((x) = mdyn_add((x), (v)))
+#define SCALE(x, v) ((x) = mdyn_mul((x), (v)))
+#define C1 MDYN_REAL_C(1.0)
 
-/* NaN, +inf, -inf, filled at run time (NAN and INFINITY are float). */
+static const mdyn_real ident[9] = {C1, C0, C0, C0, C1, C0, C0, C0, C1};
+static const mdyn_real zero3[3] = {C0, C0, C0};
+static const mdyn_real zero6[6] = {C0, C0, C0, C0, C0, C0};
+static const mdyn_real axis_z[3] = {C0, C0, C1};
+
+/* NaN, +inf, -inf (the rails in fixed point), filled at run time (NAN and
+ * INFINITY are float). */
 #define NBAD 3
 static mdyn_real bad[NBAD];
 
@@ -45,7 +64,7 @@ static void init_bad(void)
 {
     bad[0] = tu_nan();
     bad[1] = tu_inf();
-    bad[2] = -tu_inf();
+    bad[2] = tu_neg_inf();
 }
 
 /* Fails printing a context string when rc != expected. */
@@ -79,7 +98,7 @@ static mdyn_model snap_model;
 static int all_zero(const mdyn_real *x, int n)
 {
     for (int i = 0; i < n; ++i)
-        if (x[i] != 0) return 0;
+        if (!mdyn_eq(x[i], C0)) return 0;
     return 1;
 }
 
@@ -93,13 +112,14 @@ static void fill(mdyn_real *x, int n, double v)
 static void build_valid(mdyn_model *m)
 {
     const mdyn_real pc[3] = {MDYN_REAL_C(0.05), MDYN_REAL_C(-0.02), MDYN_REAL_C(0.1)};
-    const mdyn_real pi[6] = {MDYN_REAL_C(0.002), 0, 0, MDYN_REAL_C(0.003), 0, MDYN_REAL_C(0.004)};
+    const mdyn_real pi[6] = {MDYN_REAL_C(0.002), C0, C0, MDYN_REAL_C(0.003), C0, MDYN_REAL_C(0.004)};
     const mdyn_real g[3] = {MDYN_REAL_C(0.1), MDYN_REAL_C(-0.2), MDYN_REAL_C(-9.7)};
     tu_seed(31337);
     tu_random_model(m, N_DYN, 1, 1);
     assert_int_equal(mdyn_model_set_friction(m, 1, MDYN_REAL_C(0.1), MDYN_REAL_C(0.2),
                                              MDYN_REAL_C(0.01)), MDYN_OK);
-    assert_int_equal(mdyn_model_set_limits(m, 1, -1, 1, 2, 30), MDYN_OK);
+    assert_int_equal(mdyn_model_set_limits(m, 1, MDYN_REAL_C(-1.0), C1, MDYN_REAL_C(2.0),
+                                           MDYN_REAL_C(30.0)), MDYN_OK);
     assert_int_equal(mdyn_model_set_payload(m, 3, MDYN_REAL_C(0.5), pc, pi), MDYN_OK);
     assert_int_equal(mdyn_model_set_gravity(m, g), MDYN_OK);
     assert_int_equal(mdyn_model_check(m), MDYN_OK);
@@ -193,7 +213,7 @@ static void test_check_nonfinite(void **state)
     for (int b = 0; b < NBAD; ++b) {
         for (int k = 0; k < 3; ++k)
             CHECK_CORRUPT(w->gravity[k] = bad[b], MDYN_ERR_NONFINITE_MODEL, "gravity[%d] = %g", k,
-                          (double)bad[b]);
+                          TD(bad[b]));
         for (int j = 0; j < N_DYN; j += 3) { /* joint 0 and joint 3 (payload) */
             int nf;
             memcpy(&g_work, &g_valid, sizeof g_work);
@@ -203,7 +223,7 @@ static void test_check_nonfinite(void **state)
                 memcpy(&g_work, &g_valid, sizeof g_work);
                 *f[i] = bad[b];
                 EXPECT_RC(mdyn_model_check(&g_work), MDYN_ERR_NONFINITE_MODEL,
-                          "joint %d field %d (%s) = %g", j, i, name[i], (double)bad[b]);
+                          "joint %d field %d (%s) = %g", j, i, name[i], TD(bad[b]));
             }
         }
     }
@@ -226,29 +246,34 @@ static void test_check_structure(void **state)
     CHECK_CORRUPT(w->joint[1].type = (mdyn_joint_type)2, MDYN_ERR_BAD_JOINT_TYPE, "type 2");
     CHECK_CORRUPT(w->joint[1].type = (mdyn_joint_type)-1, MDYN_ERR_BAD_JOINT_TYPE, "type -1");
     /* rotations */
-    CHECK_CORRUPT(w->joint[2].rot[1] += MDYN_REAL_C(1e-3), MDYN_ERR_BAD_ROTATION, "skewed");
-    CHECK_CORRUPT(for (int k = 0; k < 9; ++k) w->joint[2].rot[k] *= MDYN_REAL_C(1.001),
+    CHECK_CORRUPT(BUMP(w->joint[2].rot[1], MDYN_REAL_C(1e-3)), MDYN_ERR_BAD_ROTATION, "skewed");
+    CHECK_CORRUPT(for (int k = 0; k < 9; ++k) SCALE(w->joint[2].rot[k], MDYN_REAL_C(1.001)),
                   MDYN_ERR_BAD_ROTATION, "scaled");
-    CHECK_CORRUPT(for (int k = 0; k < 9; ++k) w->joint[2].rot[k] = 0, MDYN_ERR_BAD_ROTATION,
+    CHECK_CORRUPT(for (int k = 0; k < 9; ++k) w->joint[2].rot[k] = C0, MDYN_ERR_BAD_ROTATION,
                   "zero");
     /* a reflection: orthonormal, det -1 (negate one column) */
-    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[1].rot[3 * k] = -w->joint[1].rot[3 * k],
+    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[1].rot[3 * k] =
+                      mdyn_neg(w->joint[1].rot[3 * k]),
                   MDYN_ERR_BAD_ROTATION, "reflection (column)");
-    CHECK_CORRUPT(memcpy(w->joint[0].rot, ident, sizeof ident); w->joint[0].rot[8] = -1,
+    CHECK_CORRUPT(memcpy(w->joint[0].rot, ident, sizeof ident); w->joint[0].rot[8] = MDYN_REAL_C(-1.0),
                   MDYN_ERR_BAD_ROTATION, "reflection diag(1,1,-1)");
     CHECK_CORRUPT(memcpy(w->joint[0].rot, ident, sizeof ident);
-                  for (int k = 0; k < 9; ++k) w->joint[0].rot[k] = -w->joint[0].rot[k],
+                  for (int k = 0; k < 9; ++k) w->joint[0].rot[k] = mdyn_neg(w->joint[0].rot[k]),
                   MDYN_ERR_BAD_ROTATION, "point reflection -1");
-    /* a tiny perturbation within MDYN_CHECK_TOL is accepted (generated tables) */
-    CHECK_CORRUPT(w->joint[2].rot[1] += MDYN_CHECK_TOL / 100, MDYN_OK, "rot within tolerance");
+    /* a tiny perturbation within MDYN_CHECK_TOL is accepted (generated
+     * tables): 1 % of it, but at least one step (fixed point: the tolerance
+     * is 8 steps, 1 % of it rounds to no perturbation at all) */
+    CHECK_CORRUPT(BUMP(w->joint[2].rot[1],
+                       mdyn_max(mdyn_div(MDYN_CHECK_TOL, MDYN_REAL_C(100.0)), MDYN_REAL_EPS)),
+                  MDYN_OK, "rot within tolerance");
     /* axes (axis_code kept: the axis test comes first) */
-    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[1].axis[k] = 0, MDYN_ERR_BAD_AXIS,
+    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[1].axis[k] = C0, MDYN_ERR_BAD_AXIS,
                   "zero axis");
-    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[1].axis[k] *= 2, MDYN_ERR_BAD_AXIS,
-                  "axis length 2");
-    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[2].axis[k] *= MDYN_REAL_C(1.01),
+    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) SCALE(w->joint[1].axis[k], MDYN_REAL_C(2.0)),
+                  MDYN_ERR_BAD_AXIS, "axis length 2");
+    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) SCALE(w->joint[2].axis[k], MDYN_REAL_C(1.01)),
                   MDYN_ERR_BAD_AXIS, "axis length 1.01");
-    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) w->joint[2].axis[k] *= MDYN_REAL_C(0.5),
+    CHECK_CORRUPT(for (int k = 0; k < 3; ++k) SCALE(w->joint[2].axis[k], MDYN_REAL_C(0.5)),
                   MDYN_ERR_BAD_AXIS, "axis length 0.5");
 }
 
@@ -258,9 +283,8 @@ static void test_check_inertia_and_params(void **state)
     init_bad();
     build_valid(&g_valid);
     /* masses (body left stale: the mass test comes first) */
-    CHECK_CORRUPT(w->joint[2].link.mass = -1, MDYN_ERR_NEGATIVE_MASS, "link mass -1");
-    CHECK_CORRUPT(w->joint[2].link.mass = MDYN_REAL_C(-1e-30), MDYN_ERR_NEGATIVE_MASS,
-                  "link mass -1e-30");
+    CHECK_CORRUPT(w->joint[2].link.mass = MDYN_REAL_C(-1.0), MDYN_ERR_NEGATIVE_MASS, "link mass -1");
+    CHECK_CORRUPT(w->joint[2].link.mass = TINY_NEG, MDYN_ERR_NEGATIVE_MASS, "link mass -1e-30");
     CHECK_CORRUPT(w->joint[3].payload.mass = MDYN_REAL_C(-0.5), MDYN_ERR_NEGATIVE_MASS,
                   "payload mass -0.5");
     /* not positive semi-definite: a negative moment, and an indefinite
@@ -284,23 +308,25 @@ static void test_check_inertia_and_params(void **state)
     CHECK_CORRUPT(w->joint[2].armature = MDYN_REAL_C(-0.01), MDYN_ERR_BAD_JOINT_PARAM, "armature");
     CHECK_CORRUPT(w->joint[1].viscous = MDYN_REAL_C(-0.1), MDYN_ERR_BAD_JOINT_PARAM, "viscous");
     CHECK_CORRUPT(w->joint[1].coulomb = MDYN_REAL_C(-0.1), MDYN_ERR_BAD_JOINT_PARAM, "coulomb");
-    CHECK_CORRUPT(w->joint[1].coulomb_rate = 0, MDYN_ERR_BAD_JOINT_PARAM, "coulomb_rate 0");
-    CHECK_CORRUPT(w->joint[1].coulomb_rate = -1, MDYN_ERR_BAD_JOINT_PARAM, "coulomb_rate < 0");
+    CHECK_CORRUPT(w->joint[1].coulomb_rate = C0, MDYN_ERR_BAD_JOINT_PARAM, "coulomb_rate 0");
+    CHECK_CORRUPT(w->joint[1].coulomb_rate = MDYN_REAL_C(-1.0), MDYN_ERR_BAD_JOINT_PARAM,
+                  "coulomb_rate < 0");
     /* limits */
     CHECK_CORRUPT(w->joint[1].q_min = MDYN_REAL_C(1.5), MDYN_ERR_BAD_LIMITS, "q_min > q_max");
     CHECK_CORRUPT(w->joint[1].qd_max = MDYN_REAL_C(-1.0), MDYN_ERR_BAD_LIMITS, "qd_max < 0");
     CHECK_CORRUPT(w->joint[1].tau_max = MDYN_REAL_C(-1.0), MDYN_ERR_BAD_LIMITS, "tau_max < 0");
     CHECK_CORRUPT(w->joint[1].q_min = w->joint[1].q_max, MDYN_OK, "q_min == q_max is fine");
     /* stale derived data */
-    CHECK_CORRUPT(w->joint[2].body.mass += MDYN_REAL_C(0.1), MDYN_ERR_STALE_MODEL, "body.mass");
-    CHECK_CORRUPT(w->joint[2].body.h[1] += MDYN_REAL_C(0.01), MDYN_ERR_STALE_MODEL, "body.h");
-    CHECK_CORRUPT(w->joint[0].body.inertia_o[3] += MDYN_REAL_C(0.01), MDYN_ERR_STALE_MODEL,
-                  "body.inertia_o");
-    CHECK_CORRUPT(w->joint[0].body.inertia_o[1] += MDYN_REAL_C(0.01), MDYN_ERR_STALE_MODEL,
-                  "body.inertia_o product");
-    CHECK_CORRUPT(w->joint[2].link.com[0] += MDYN_REAL_C(0.05), MDYN_ERR_STALE_MODEL,
+    CHECK_CORRUPT(BUMP(w->joint[2].body.mass, MDYN_REAL_C(0.1)), MDYN_ERR_STALE_MODEL, "body.mass");
+    CHECK_CORRUPT(BUMP(w->joint[2].body.h[1], MDYN_REAL_C(0.01)), MDYN_ERR_STALE_MODEL, "body.h");
+    CHECK_CORRUPT(BUMP(w->joint[0].body.inertia_o[3], MDYN_REAL_C(0.01)),
+                  MDYN_ERR_STALE_MODEL, "body.inertia_o");
+    CHECK_CORRUPT(BUMP(w->joint[0].body.inertia_o[1], MDYN_REAL_C(0.01)),
+                  MDYN_ERR_STALE_MODEL, "body.inertia_o product");
+    CHECK_CORRUPT(BUMP(w->joint[2].link.com[0], MDYN_REAL_C(0.05)), MDYN_ERR_STALE_MODEL,
                   "link.com without body");
-    CHECK_CORRUPT(w->joint[3].payload.mass *= 2, MDYN_ERR_STALE_MODEL, "payload without body");
+    CHECK_CORRUPT(SCALE(w->joint[3].payload.mass, MDYN_REAL_C(2.0)),
+                  MDYN_ERR_STALE_MODEL, "payload without body");
     CHECK_CORRUPT(memset(&w->joint[3].payload, 0, sizeof w->joint[3].payload),
                   MDYN_ERR_STALE_MODEL, "payload removed without body");
     CHECK_CORRUPT(memcpy(w->joint[1].axis, axis_z, sizeof axis_z);
@@ -348,40 +374,41 @@ static void test_add_joint_errors(void **state)
             memcpy(Rb, R, sizeof Rb);
             Rb[k] = bad[b];
             EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, Rb, p, a),
-                        MDYN_ERR_NONFINITE_MODEL, "R[%d] = %g", k, (double)bad[b]);
+                        MDYN_ERR_NONFINITE_MODEL, "R[%d] = %g", k, TD(bad[b]));
         }
         for (int k = 0; k < 3; ++k) {
             memcpy(pb, p, sizeof pb);
             pb[k] = bad[b];
             EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, R, pb, a),
-                        MDYN_ERR_NONFINITE_MODEL, "p[%d] = %g", k, (double)bad[b]);
+                        MDYN_ERR_NONFINITE_MODEL, "p[%d] = %g", k, TD(bad[b]));
             memcpy(ab, a, sizeof ab);
             ab[k] = bad[b];
             EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, R, p, ab),
-                        MDYN_ERR_NONFINITE_MODEL, "axis[%d] = %g", k, (double)bad[b]);
+                        MDYN_ERR_NONFINITE_MODEL, "axis[%d] = %g", k, TD(bad[b]));
         }
     }
     memcpy(Rb, R, sizeof Rb);
-    Rb[1] += MDYN_REAL_C(1e-3);
+    BUMP(Rb[1], MDYN_REAL_C(1e-3));
     EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, Rb, p, a),
                 MDYN_ERR_BAD_ROTATION, "skewed R");
-    for (int k = 0; k < 3; ++k) Rb[3 * k] = -R[3 * k], Rb[3 * k + 1] = R[3 * k + 1], Rb[3 * k + 2] = R[3 * k + 2];
+    for (int k = 0; k < 3; ++k)
+        Rb[3 * k] = mdyn_neg(R[3 * k]), Rb[3 * k + 1] = R[3 * k + 1], Rb[3 * k + 2] = R[3 * k + 2];
     EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, Rb, p, a),
                 MDYN_ERR_BAD_ROTATION, "reflected R");
     memcpy(Rb, ident, sizeof Rb);
-    Rb[8] = -1;
+    Rb[8] = MDYN_REAL_C(-1.0);
     EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, Rb, p, a),
                 MDYN_ERR_BAD_ROTATION, "diag(1,1,-1)");
     EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, R, p, zero3), MDYN_ERR_BAD_AXIS,
                 "zero axis");
     {
         /* |a|^2 - 1 = +-4 MDYN_AXIS_TOL: beyond the renormalisation tolerance */
-        const mdyn_real hi = TR(1.0 + 2.0 * (double)MDYN_AXIS_TOL);
-        const mdyn_real lo = TR(1.0 - 2.0 * (double)MDYN_AXIS_TOL);
-        const mdyn_real a2[3] = {0, 0, 2};
-        const mdyn_real ah[3] = {0, 0, hi};
-        const mdyn_real al[3] = {lo, 0, 0};
-        const mdyn_real ag[3] = {TR(0.6 * TD(hi)), 0, TR(0.8 * TD(hi))};
+        const mdyn_real hi = TR(1.0 + 2.0 * TD(MDYN_AXIS_TOL));
+        const mdyn_real lo = TR(1.0 - 2.0 * TD(MDYN_AXIS_TOL));
+        const mdyn_real a2[3] = {C0, C0, MDYN_REAL_C(2.0)};
+        const mdyn_real ah[3] = {C0, C0, hi};
+        const mdyn_real al[3] = {lo, C0, C0};
+        const mdyn_real ag[3] = {TR(0.6 * TD(hi)), C0, TR(0.8 * TD(hi))};
         EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_REVOLUTE, R, p, a2), MDYN_ERR_BAD_AXIS,
                     "axis 2z");
         EXPECT_FAIL(&m, mdyn_model_add_joint(&m, 0, MDYN_JOINT_PRISMATIC, R, p, ah), MDYN_ERR_BAD_AXIS,
@@ -441,22 +468,22 @@ static void inertia_suite(inertia_fn fn, const char *fname, int base_ok)
     EXPECT_FAIL(&m, fn(&m, INT_MIN, mass, com, in), MDYN_ERR_BAD_INDEX, "%s joint INT_MIN", fname);
     for (int b = 0; b < NBAD; ++b) {
         EXPECT_FAIL(&m, fn(&m, 1, bad[b], com, in), MDYN_ERR_NONFINITE_MODEL, "%s mass %g", fname,
-                    (double)bad[b]);
+                    TD(bad[b]));
         for (int k = 0; k < 3; ++k) {
             memcpy(cb, com, sizeof cb);
             cb[k] = bad[b];
             EXPECT_FAIL(&m, fn(&m, 1, mass, cb, in), MDYN_ERR_NONFINITE_MODEL, "%s com[%d] %g",
-                        fname, k, (double)bad[b]);
+                        fname, k, TD(bad[b]));
         }
         for (int k = 0; k < 6; ++k) {
             memcpy(ib, in, sizeof ib);
             ib[k] = bad[b];
             EXPECT_FAIL(&m, fn(&m, 1, mass, com, ib), MDYN_ERR_NONFINITE_MODEL, "%s inertia[%d] %g",
-                        fname, k, (double)bad[b]);
+                        fname, k, TD(bad[b]));
         }
     }
-    EXPECT_FAIL(&m, fn(&m, 1, -1, com, in), MDYN_ERR_NEGATIVE_MASS, "%s mass -1", fname);
-    EXPECT_FAIL(&m, fn(&m, 1, MDYN_REAL_C(-1e-30), com, in), MDYN_ERR_NEGATIVE_MASS,
+    EXPECT_FAIL(&m, fn(&m, 1, MDYN_REAL_C(-1.0), com, in), MDYN_ERR_NEGATIVE_MASS, "%s mass -1", fname);
+    EXPECT_FAIL(&m, fn(&m, 1, TINY_NEG, com, in), MDYN_ERR_NEGATIVE_MASS,
                 "%s mass -1e-30", fname);
     set_inertia6(ib, -0.01, 0, 0, 0.02, 0, 0.02);
     EXPECT_FAIL(&m, fn(&m, 1, mass, com, ib), MDYN_ERR_INERTIA_NOT_PSD, "%s negative ixx", fname);
@@ -489,7 +516,7 @@ static void test_frame_arg_errors(void **state)
 {
     static mdyn_model m;
     mdyn_real R[9], p[3], Rb[9], pb[3], in[6];
-    const mdyn_real com[3] = {MDYN_REAL_C(0.1), 0, MDYN_REAL_C(0.05)};
+    const mdyn_real com[3] = {MDYN_REAL_C(0.1), C0, MDYN_REAL_C(0.05)};
     const mdyn_real mass = MDYN_REAL_C(0.7);
     (void)state;
     init_bad();
@@ -510,22 +537,22 @@ static void test_frame_arg_errors(void **state)
                 memcpy(Rb, R, sizeof Rb);
                 Rb[k] = bad[b];
                 EXPECT_FAIL(&m, CALL(Rb, p), MDYN_ERR_NONFINITE_MODEL, "%s R[%d] %g", fname, k,
-                            (double)bad[b]);
+                            TD(bad[b]));
             }
             for (int k = 0; k < 3; ++k) {
                 memcpy(pb, p, sizeof pb);
                 pb[k] = bad[b];
                 EXPECT_FAIL(&m, CALL(R, pb), MDYN_ERR_NONFINITE_MODEL, "%s p[%d] %g", fname, k,
-                            (double)bad[b]);
+                            TD(bad[b]));
             }
         }
         memcpy(Rb, R, sizeof Rb);
-        Rb[5] += MDYN_REAL_C(1e-3);
+        BUMP(Rb[5], MDYN_REAL_C(1e-3));
         EXPECT_FAIL(&m, CALL(Rb, p), MDYN_ERR_BAD_ROTATION, "%s skewed R", fname);
-        for (int k = 0; k < 9; ++k) Rb[k] = -R[k];
+        for (int k = 0; k < 9; ++k) Rb[k] = mdyn_neg(R[k]);
         EXPECT_FAIL(&m, CALL(Rb, p), MDYN_ERR_BAD_ROTATION, "%s -R (det -1)", fname);
         memcpy(Rb, ident, sizeof Rb);
-        Rb[0] = -1;
+        Rb[0] = MDYN_REAL_C(-1.0);
         EXPECT_FAIL(&m, CALL(Rb, p), MDYN_ERR_BAD_ROTATION, "%s diag(-1,1,1)", fname);
 #undef CALL
     }
@@ -546,17 +573,17 @@ static void test_scalar_setter_errors(void **state)
             memcpy(g, zero3, sizeof g);
             g[k] = bad[b];
             EXPECT_FAIL(&m, mdyn_model_set_gravity(&m, g), MDYN_ERR_NONFINITE_MODEL, "g[%d] %g", k,
-                        (double)bad[b]);
+                        TD(bad[b]));
         }
     /* armature */
-    assert_int_equal(mdyn_model_set_armature(NULL, 0, 0), MDYN_ERR_NULL);
-    EXPECT_FAIL(&m, mdyn_model_set_armature(&m, -1, 0), MDYN_ERR_BAD_INDEX, "armature joint -1");
-    EXPECT_FAIL(&m, mdyn_model_set_armature(&m, N_DYN, 0), MDYN_ERR_BAD_INDEX, "armature joint n");
+    assert_int_equal(mdyn_model_set_armature(NULL, 0, C0), MDYN_ERR_NULL);
+    EXPECT_FAIL(&m, mdyn_model_set_armature(&m, -1, C0), MDYN_ERR_BAD_INDEX, "armature joint -1");
+    EXPECT_FAIL(&m, mdyn_model_set_armature(&m, N_DYN, C0), MDYN_ERR_BAD_INDEX, "armature joint n");
     EXPECT_FAIL(&m, mdyn_model_set_armature(&m, 1, MDYN_REAL_C(-0.1)), MDYN_ERR_BAD_JOINT_PARAM,
                 "armature < 0");
     for (int b = 0; b < NBAD; ++b)
         EXPECT_FAIL(&m, mdyn_model_set_armature(&m, 1, bad[b]), MDYN_ERR_NONFINITE_MODEL,
-                    "armature %g", (double)bad[b]);
+                    "armature %g", TD(bad[b]));
     /* friction */
     {
         const mdyn_real v = MDYN_REAL_C(0.1), c = MDYN_REAL_C(0.2), cv = MDYN_REAL_C(0.01);
@@ -566,43 +593,43 @@ static void test_scalar_setter_errors(void **state)
                     "friction n");
         for (int b = 0; b < NBAD; ++b) {
             EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, bad[b], c, cv), MDYN_ERR_NONFINITE_MODEL,
-                        "viscous %g", (double)bad[b]);
+                        "viscous %g", TD(bad[b]));
             EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, bad[b], cv), MDYN_ERR_NONFINITE_MODEL,
-                        "coulomb %g", (double)bad[b]);
+                        "coulomb %g", TD(bad[b]));
             EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, c, bad[b]), MDYN_ERR_NONFINITE_MODEL,
-                        "coulomb_velocity %g", (double)bad[b]);
+                        "coulomb_velocity %g", TD(bad[b]));
         }
-        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, -v, c, cv), MDYN_ERR_BAD_JOINT_PARAM,
+        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, mdyn_neg(v), c, cv), MDYN_ERR_BAD_JOINT_PARAM,
                     "viscous < 0");
-        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, -c, cv), MDYN_ERR_BAD_JOINT_PARAM,
+        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, mdyn_neg(c), cv), MDYN_ERR_BAD_JOINT_PARAM,
                     "coulomb < 0");
-        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, c, 0), MDYN_ERR_BAD_JOINT_PARAM,
+        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, c, C0), MDYN_ERR_BAD_JOINT_PARAM,
                     "coulomb_velocity 0");
-        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, c, -cv), MDYN_ERR_BAD_JOINT_PARAM,
+        EXPECT_FAIL(&m, mdyn_model_set_friction(&m, 0, v, c, mdyn_neg(cv)), MDYN_ERR_BAD_JOINT_PARAM,
                     "coulomb_velocity < 0");
     }
     /* limits */
     {
-        const mdyn_real lo = -1, hi = 1, vm = 2, tm = 10;
+        const mdyn_real lo = MDYN_REAL_C(-1.0), hi = C1, vm = MDYN_REAL_C(2.0), tm = MDYN_REAL_C(10.0);
         assert_int_equal(mdyn_model_set_limits(NULL, 0, lo, hi, vm, tm), MDYN_ERR_NULL);
         EXPECT_FAIL(&m, mdyn_model_set_limits(&m, -1, lo, hi, vm, tm), MDYN_ERR_BAD_INDEX, "limits -1");
         EXPECT_FAIL(&m, mdyn_model_set_limits(&m, N_DYN, lo, hi, vm, tm), MDYN_ERR_BAD_INDEX,
                     "limits n");
         for (int b = 0; b < NBAD; ++b) {
             EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, bad[b], hi, vm, tm), MDYN_ERR_NONFINITE_MODEL,
-                        "q_min %g", (double)bad[b]);
+                        "q_min %g", TD(bad[b]));
             EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, bad[b], vm, tm), MDYN_ERR_NONFINITE_MODEL,
-                        "q_max %g", (double)bad[b]);
+                        "q_max %g", TD(bad[b]));
             EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, bad[b], tm), MDYN_ERR_NONFINITE_MODEL,
-                        "qd_max %g", (double)bad[b]);
+                        "qd_max %g", TD(bad[b]));
             EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, vm, bad[b]), MDYN_ERR_NONFINITE_MODEL,
-                        "tau_max %g", (double)bad[b]);
+                        "tau_max %g", TD(bad[b]));
         }
         EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, hi, lo, vm, tm), MDYN_ERR_BAD_LIMITS,
                     "q_min > q_max");
-        EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, -vm, tm), MDYN_ERR_BAD_LIMITS,
+        EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, mdyn_neg(vm), tm), MDYN_ERR_BAD_LIMITS,
                     "qd_max < 0");
-        EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, vm, -tm), MDYN_ERR_BAD_LIMITS,
+        EXPECT_FAIL(&m, mdyn_model_set_limits(&m, 0, lo, hi, vm, mdyn_neg(tm)), MDYN_ERR_BAD_LIMITS,
                     "tau_max < 0");
     }
     assert_int_equal(mdyn_model_check(&m), MDYN_OK);
@@ -641,7 +668,7 @@ static void test_dh_errors(void **state)
                                  : (f == 2) ? &rb[2].d : &rb[2].theta;
                 *field = bad[b];
                 EXPECT_FAIL(&m, mdyn_model_add_dh_chain(&m, cv, 0, rb, 3), MDYN_ERR_NONFINITE_ARG,
-                            "conv %d last row field %d = %g", conv, f, (double)bad[b]);
+                            "conv %d last row field %d = %g", conv, f, TD(bad[b]));
             }
         /* too many: MDYN_MAX_DOF joints in one call on a model with one */
         {
@@ -670,7 +697,7 @@ static void test_dh_errors(void **state)
                 mdyn_real *field = (f == 0) ? &r.a : (f == 1) ? &r.alpha : (f == 2) ? &r.d : &r.theta;
                 *field = bad[b];
                 EXPECT_RC(mdyn_dh_link_frame(cv, &r, R, p), MDYN_ERR_NONFINITE_ARG,
-                          "dh_link_frame conv %d field %d = %g", conv, f, (double)bad[b]);
+                          "dh_link_frame conv %d field %d = %g", conv, f, TD(bad[b]));
             }
         {
             mdyn_dh_row r = rows[0];
@@ -713,12 +740,12 @@ static void test_rpy_errors(void **state)
     assert_int_equal(mdyn_rpy_to_matrix(MDYN_REAL_C(0.1), MDYN_REAL_C(0.2), MDYN_REAL_C(0.3), NULL),
                      MDYN_ERR_NULL);
     for (int b = 0; b < NBAD; ++b) {
-        EXPECT_RC(mdyn_rpy_to_matrix(bad[b], 0, 0, R), MDYN_ERR_NONFINITE_ARG, "roll %g",
-                  (double)bad[b]);
-        EXPECT_RC(mdyn_rpy_to_matrix(0, bad[b], 0, R), MDYN_ERR_NONFINITE_ARG, "pitch %g",
-                  (double)bad[b]);
-        EXPECT_RC(mdyn_rpy_to_matrix(0, 0, bad[b], R), MDYN_ERR_NONFINITE_ARG, "yaw %g",
-                  (double)bad[b]);
+        EXPECT_RC(mdyn_rpy_to_matrix(bad[b], C0, C0, R), MDYN_ERR_NONFINITE_ARG, "roll %g",
+                  TD(bad[b]));
+        EXPECT_RC(mdyn_rpy_to_matrix(C0, bad[b], C0, R), MDYN_ERR_NONFINITE_ARG, "pitch %g",
+                  TD(bad[b]));
+        EXPECT_RC(mdyn_rpy_to_matrix(C0, C0, bad[b], R), MDYN_ERR_NONFINITE_ARG, "yaw %g",
+                  TD(bad[b]));
     }
 }
 
@@ -961,7 +988,7 @@ static void test_alg_nonfinite_inputs(void **state)
                     for (int meth = 0; meth < ((alg == A_STEP) ? 2 : 1); ++meth) {
                         bi.method = (mdyn_integrator)meth;
                         EXPECT_RC(run_alg(alg, &g_dyn, &bi), kinds[kd].code, "%s %s[%d] = %g (method %d)",
-                                  alg_name[alg], kinds[kd].name, k, (double)bad[b], meth);
+                                  alg_name[alg], kinds[kd].name, k, TD(bad[b]), meth);
                         if (alg_torque(alg) && !all_zero(g_out, N_DYN)) {
                             print_error("%s: torque output not zeroed after %s[%d] = %g\n",
                                         alg_name[alg], kinds[kd].name, k, TD(bad[b]));
@@ -996,7 +1023,7 @@ static void test_step_bad_args(void **state)
     (void)state;
     init_bad();
     setup_dyn(&in);
-    const mdyn_real dts[3] = {0, MDYN_REAL_C(-1e-3), -MDYN_REAL_C(0.0)};
+    const mdyn_real dts[3] = {C0, MDYN_REAL_C(-1e-3), mdyn_neg(C0)};
     for (int meth = 0; meth < 2; ++meth) {
         in.method = (mdyn_integrator)meth;
         for (int t = 0; t < 3; ++t) {
@@ -1030,8 +1057,8 @@ static void test_singular(void **state)
         tu_seed(17);
         tu_random_model(&m, 2, 0, 0);
         m.joint[1].type = prism ? MDYN_JOINT_PRISMATIC : MDYN_JOINT_REVOLUTE;
-        assert_int_equal(mdyn_model_set_link_inertia(&m, 1, 0, zero3, zero6), MDYN_OK);
-        assert_int_equal(mdyn_model_set_armature(&m, 1, 0), MDYN_OK);
+        assert_int_equal(mdyn_model_set_link_inertia(&m, 1, C0, zero3, zero6), MDYN_OK);
+        assert_int_equal(mdyn_model_set_armature(&m, 1, C0), MDYN_OK);
         assert_int_equal(mdyn_model_check(&m), MDYN_OK);
         EXPECT_RC(run_alg(A_FD, &m, &in), MDYN_ERR_SINGULAR, "fd massless tip (prismatic %d)", prism);
         for (int meth = 0; meth < 2; ++meth) {
@@ -1043,7 +1070,7 @@ static void test_singular(void **state)
         assert_int_equal(mdyn_model_set_armature(&m, 1, MDYN_REAL_C(0.01)), MDYN_OK);
         EXPECT_RC(run_alg(A_FD, &m, &in), MDYN_OK, "fd massless tip with armature");
         /* the mass matrix itself is computable (just singular) */
-        assert_int_equal(mdyn_model_set_armature(&m, 1, 0), MDYN_OK);
+        assert_int_equal(mdyn_model_set_armature(&m, 1, C0), MDYN_OK);
         EXPECT_RC(run_alg(A_MASS, &m, &in), MDYN_OK, "mass matrix of the singular model");
     }
 }
@@ -1052,20 +1079,20 @@ static void test_singular(void **state)
  * and velocities overflow every algorithm's output. */
 static void build_overflow_model(mdyn_model *m)
 {
-    const mdyn_real ax[3] = {1, 0, 0};
-    const mdyn_real p[3] = {MDYN_REAL_C(0.5), 0, 0};
-    const mdyn_real c[3] = {MDYN_REAL_C(0.1), MDYN_REAL_C(0.05), 0};
-    const mdyn_real in[6] = {MDYN_REAL_C(0.01), 0, 0, MDYN_REAL_C(0.01), 0, MDYN_REAL_C(0.01)};
-    const mdyn_real g[3] = {0, MDYN_REAL_C(-9.81), 0};
+    const mdyn_real ax[3] = {C1, C0, C0};
+    const mdyn_real p[3] = {MDYN_REAL_C(0.5), C0, C0};
+    const mdyn_real c[3] = {MDYN_REAL_C(0.1), MDYN_REAL_C(0.05), C0};
+    const mdyn_real in[6] = {MDYN_REAL_C(0.01), C0, C0, MDYN_REAL_C(0.01), C0, MDYN_REAL_C(0.01)};
+    const mdyn_real g[3] = {C0, MDYN_REAL_C(-9.81), C0};
     mdyn_model_init(m);
     assert_int_equal(mdyn_model_set_gravity(m, g), MDYN_OK);
     assert_int_equal(mdyn_model_add_joint(m, -1, MDYN_JOINT_REVOLUTE, ident, zero3, axis_z), 0);
     assert_int_equal(mdyn_model_add_joint(m, 0, MDYN_JOINT_PRISMATIC, ident, p, ax), 1);
     assert_int_equal(mdyn_model_add_joint(m, 1, MDYN_JOINT_PRISMATIC, ident, p, ax), 2);
     for (int j = 0; j < 3; ++j) {
-        assert_int_equal(mdyn_model_set_link_inertia(m, j, 2, c, in), MDYN_OK);
+        assert_int_equal(mdyn_model_set_link_inertia(m, j, MDYN_REAL_C(2.0), c, in), MDYN_OK);
         assert_int_equal(mdyn_model_set_armature(m, j, MDYN_REAL_C(0.01)), MDYN_OK);
-        assert_int_equal(mdyn_model_set_friction(m, j, 10, 0, MDYN_REAL_C(1e-3)), MDYN_OK);
+        assert_int_equal(mdyn_model_set_friction(m, j, MDYN_REAL_C(10.0), C0, MDYN_REAL_C(1e-3)), MDYN_OK);
     }
 }
 
@@ -1079,9 +1106,9 @@ static void test_overflow(void **state)
     memset(zero, 0, sizeof zero);
     memset(q0, 0, sizeof q0);
     fill(qlin, 3, HUGE_LIN);
-    qlin[0] = 0;
+    qlin[0] = C0;
     fill(qsq, 3, HUGE_SQ);
-    qsq[0] = 0;
+    qsq[0] = C0;
     fill(qdsq, 3, HUGE_SQ);
     fill(qdlin, 3, HUGE_LIN);
     base.q = q0;

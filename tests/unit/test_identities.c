@@ -172,7 +172,7 @@ static double total_energy(const mdyn_model *m, const mdyn_real *q, const mdyn_r
 {
     mdyn_real K, P;
     ok(mdyn_energy(m, &g_data, q, qd, &K, &P));
-    return (double)K + (double)P;
+    return TD(K) + TD(P);
 }
 
 static void report(const char *what, double worst, double tol)
@@ -227,7 +227,7 @@ static void test_crba_vs_rnea(void **state)
 {
     (void)state;
     mdyn_model m, m0;
-    const mdyn_real zero3[3] = {0, 0, 0};
+    const mdyn_real zero3[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     double worst_g0 = 0.0, worst_g = 0.0;
     for (int idx = 0; idx < NMODELS; ++idx) {
         family_model(idx, &m);
@@ -235,7 +235,7 @@ static void test_crba_vs_rnea(void **state)
         ok(mdyn_model_set_gravity(&m0, zero3));
         int n = m.n;
         for (int s = 0; s < NSTATES; ++s) {
-            mdyn_real q[NMAX], zero[NMAX] = {0}, e[NMAX], tau0[NMAX], tauj[NMAX], tauz[NMAX];
+            mdyn_real q[NMAX], zero[NMAX] = {MDYN_REAL_C(0.0)}, e[NMAX], tau0[NMAX], tauj[NMAX], tauz[NMAX];
             mdyn_real M[NMAX * NMAX];
             random_state(n, q, NULL, NULL);
             ok(mdyn_mass_matrix(&m, &g_mdata, q, M));
@@ -281,7 +281,7 @@ static void test_aba_inverts_rnea(void **state)
         int n = m.n;
         for (int s = 0; s < 2 * NSTATES; ++s) {
             mdyn_real q[NMAX], qd[NMAX], qdd[NMAX], qdd2[NMAX], tau[NMAX], tau2[NMAX];
-            mdyn_real fext[6 * NMAX], zero[NMAX] = {0}, bias[NMAX];
+            mdyn_real fext[6 * NMAX], zero[NMAX] = {MDYN_REAL_C(0.0)}, bias[NMAX];
             double Md[NMAX * NMAX], ev[NMAX];
             const mdyn_real *fx = (s & 1) ? fext : NULL; /* with and without fext */
             random_state(n, q, qd, qdd);
@@ -387,7 +387,7 @@ static void test_bias_gravity(void **state)
         family_model(idx, &m);
         int n = m.n;
         for (int s = 0; s < NSTATES; ++s) {
-            mdyn_real q[NMAX], qd[NMAX], zero[NMAX] = {0};
+            mdyn_real q[NMAX], qd[NMAX], zero[NMAX] = {MDYN_REAL_C(0.0)};
             mdyn_real b[NMAX], g1[NMAX], g2[NMAX];
             double c[NMAX], Md[NMAX * NMAX], size_c;
             random_state(n, q, qd, NULL);
@@ -492,7 +492,7 @@ static void test_gravity_gradient(void **state)
         family_model(idx, &m);
         int n = m.n;
         for (int s = 0; s < NSTATES; ++s) {
-            mdyn_real q[NMAX], qs[NMAX], zero[NMAX] = {0}, g[NMAX], P0;
+            mdyn_real q[NMAX], qs[NMAX], zero[NMAX] = {MDYN_REAL_C(0.0)}, g[NMAX], P0;
             double grad[NMAX];
             random_state(n, q, NULL, NULL);
             ok(mdyn_gravity(&m, &g_data, q, g));
@@ -504,12 +504,12 @@ static void test_gravity_gradient(void **state)
                     memcpy(qs, q, sizeof(mdyn_real) * (size_t)n);
                     qs[j] = TR(TD(q[j]) + fd_off[k] * FD_H);
                     ok(mdyn_energy(&m, &g_data, qs, zero, NULL, &P));
-                    grad[j] += fd_w[k] * (double)P / FD_H;
+                    grad[j] += fd_w[k] * TD(P) / FD_H;
                 }
             }
             /* Scale max(|G|, |P| / 1 m, 1 N m): the FD rounding noise is
              * ~ eps |P| / h, and G can vanish (vertical axes). */
-            double sc = dmax(dmax(maxabs(g, n), fabs((double)P0)), 1.0), e = 0.0;
+            double sc = dmax(dmax(maxabs(g, n), fabs(TD(P0))), 1.0), e = 0.0;
             for (int j = 0; j < n; ++j) track(&e, fabs(TD(g[j]) - grad[j]));
             e /= sc;
             track(&worst, e);
@@ -539,15 +539,15 @@ static void test_kinetic_energy(void **state)
                 for (int j = 0; j < n; ++j)
                     k2 += 0.5 * TD(qd[i]) * Md[i * n + j] * TD(qd[j]);
             /* M is PD so K > 0; relative to K (rounding only). */
-            double e = fabs((double)K - k2) / k2;
+            double e = fabs(TD(K) - k2) / k2;
             track(&worst, e);
             assert_true(e <= TU_TOL_TIGHT);
             /* Either output may be NULL. */
             mdyn_real K2, P2;
             ok(mdyn_energy(&m, &g_data, q, qd, &K2, NULL));
             ok(mdyn_energy(&m, &g_data, q, qd, NULL, &P2));
-            assert_true((double)K2 == (double)K);
-            assert_true((double)P2 == (double)P);
+            assert_true(TD(K2) == TD(K));
+            assert_true(TD(P2) == TD(P));
         }
     }
     report("7 K = 1/2 qd^T M qd", worst, TU_TOL_TIGHT);
@@ -611,17 +611,17 @@ static void test_power_balance(void **state)
 static double simulate_drift(const mdyn_model *m, mdyn_integrator method, const mdyn_real *q0,
                              const mdyn_real *qd0, double *scale_out)
 {
-    mdyn_real q[NMAX], qd[NMAX], zero[NMAX] = {0}, K, P;
+    mdyn_real q[NMAX], qd[NMAX], zero[NMAX] = {MDYN_REAL_C(0.0)}, K, P;
     int n = m->n;
     memcpy(q, q0, sizeof(mdyn_real) * (size_t)n);
     memcpy(qd, qd0, sizeof(mdyn_real) * (size_t)n);
     ok(mdyn_energy(m, &g_data, q, qd, &K, &P));
-    double E0 = (double)K + (double)P;
-    double scale = fabs((double)K) + fabs((double)P), drift = 0.0;
+    double E0 = TD(K) + TD(P);
+    double scale = fabs(TD(K)) + fabs(TD(P)), drift = 0.0;
     for (int step = 0; step < 10000; ++step) {
         ok(mdyn_step(m, &g_fdata, method, MDYN_REAL_C(1e-3), q, qd, zero, NULL));
         ok(mdyn_energy(m, &g_data, q, qd, &K, &P));
-        track(&drift, fabs((double)K + (double)P - E0));
+        track(&drift, fabs(TD(K) + TD(P) - E0));
     }
     *scale_out = scale;
     return drift / scale;
@@ -694,10 +694,10 @@ static void test_jacobian_transpose_wrench(void **state)
             for (int k = 0; k < 6 * n; ++k) fext[k] = MDYN_REAL_C(0.0);
             for (int k = 0; k < 3; ++k) {
                 fext[6 * link + k] = TR(TD(R[k]) * F[0] + TD(R[3 + k]) * F[1] +
-                                                 (double)R[6 + k] * F[2]);
+                                                 TD(R[6 + k]) * F[2]);
                 fext[6 * link + 3 + k] = TR(TD(R[k]) * mo[0] +
-                                                     (double)R[3 + k] * mo[1] +
-                                                     (double)R[6 + k] * mo[2]);
+                                                     TD(R[3 + k]) * mo[1] +
+                                                     TD(R[6 + k]) * mo[2]);
             }
             ok(mdyn_rnea(&m, &g_data, q, qd, qdd, NULL, t0));
             ok(mdyn_rnea(&m, &g_data, q, qd, qdd, fext, t1));
@@ -804,7 +804,7 @@ static void test_friction(void **state)
         for (int i = 0; i < n; ++i) {
             vis[i] = (tu_randint(4) == 0) ? 0.0 : tu_uniform(0.0, 2.0);
             cou[i] = (tu_randint(4) == 0) ? 0.0 : tu_uniform(0.0, 3.0);
-            vc[i] = (tu_randint(3) == 0) ? (double)MDYN_DEFAULT_COULOMB_VELOCITY
+            vc[i] = (tu_randint(3) == 0) ? TD(MDYN_DEFAULT_COULOMB_VELOCITY)
                                           : tu_uniform(0.01, 0.5);
             ok(mdyn_model_set_friction(&m, i, TR(vis[i]), TR(cou[i]),
                                        TR(vc[i])));
@@ -814,7 +814,7 @@ static void test_friction(void **state)
             vc[i] = TD(TR(vc[i]));
         }
         /* Zero at rest. */
-        mdyn_real zero[NMAX] = {0}, F[NMAX], Fm[NMAX], qd[NMAX], qdm[NMAX];
+        mdyn_real zero[NMAX] = {MDYN_REAL_C(0.0)}, F[NMAX], Fm[NMAX], qd[NMAX], qdm[NMAX];
         ok(mdyn_friction(&m, zero, F));
         for (int i = 0; i < n; ++i) assert_true(TD(F[i]) == 0.0);
         for (int t = 0; t < nx + 4; ++t) {
