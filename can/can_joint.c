@@ -14,6 +14,10 @@
 #define ZERO MDYN_REAL_C(0.0)
 /* 2 pi / 65536: rad per increment of a 16-bit-per-turn encoder. */
 #define RAD_PER_INC16 MDYN_REAL_C(9.5873799242852576e-5)
+#if MDYN_SCALAR_IS_FIXED
+/* The smallest unit scale Q16.16 holds to 0.05 %: 1000 steps. */
+#define SCALE_MIN_FIXED MDYN_REAL_C(0.0152587890625)
+#endif
 
 int mdyn_can_joint_config_default(mdyn_can_joint_config *c, uint32_t protocol, uint32_t node_id)
 {
@@ -85,6 +89,14 @@ int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
         (mdyn_isfinite(c->zero_offset) == 0) || (c->stale_after_us == 0U)) {
         ok = 0;
     }
+#if MDYN_SCALAR_IS_FIXED
+    /* A scale of a few Q16.16 steps would be off by percent (the 16-bit
+     * encoder's 2 pi / 65536 is 6 steps, 4.5 % low): refuse what cannot be
+     * held to 0.05 %. Fine encoders need the integer counts path (open). */
+    if (mdyn_lt(c->position_scale, SCALE_MIN_FIXED) || mdyn_lt(c->velocity_scale, SCALE_MIN_FIXED)) {
+        ok = 0;
+    }
+#endif
     switch (proto) {
     case MDYN_CAN_PROTO_MIT:
     case MDYN_CAN_PROTO_MIT_DAMIAO:
@@ -122,6 +134,7 @@ int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
     return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_CONFIG;
 }
 
+#if MDYN_SCALAR_IS_FLOATING
 /* Nm at the motor per protocol torque unit. */
 static mdyn_real torque_scale(const mdyn_can_joint_config *c)
 {
@@ -131,17 +144,19 @@ static mdyn_real torque_scale(const mdyn_can_joint_config *c)
     }
     return s;
 }
+#endif
 
 static mdyn_real dir(const mdyn_can_joint_config *c)
 {
     return (c->direction < 0) ? MDYN_REAL_C(-1.0) : ONE;
 }
 
-/* Stores y into *out when finite. */
-static int finish(mdyn_real y, mdyn_real *out)
+/* Stores y into *out when finite and nothing saturated since mark (fixed
+ * point: a rail divided by a gear ratio is finite again). */
+static int finish(mdyn_real y, mdyn_real *out, uint32_t mark)
 {
     int rc = MDYN_ERR_NONFINITE_RESULT;
-    if (mdyn_isfinite(y) != 0) {
+    if ((mdyn_isfinite(y) != 0) && (mdyn_overflow_since(mark) == 0)) {
         *out = y;
         rc = MDYN_OK;
     }
@@ -150,6 +165,7 @@ static int finish(mdyn_real y, mdyn_real *out)
 
 int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real y;
     if ((c == NULL) || (si == NULL)) {
         return MDYN_ERR_NULL;
@@ -158,11 +174,12 @@ int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
         return MDYN_ERR_NONFINITE_ARG;
     }
     y = mdyn_sub(mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw), c->gear_ratio), c->zero_offset);
-    return finish(y, si);
+    return finish(y, si, mark);
 }
 
 int mdyn_can_joint_velocity_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real y;
     if ((c == NULL) || (si == NULL)) {
         return MDYN_ERR_NULL;
@@ -171,11 +188,12 @@ int mdyn_can_joint_velocity_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
         return MDYN_ERR_NONFINITE_ARG;
     }
     y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw), c->gear_ratio);
-    return finish(y, si);
+    return finish(y, si, mark);
 }
 
 int mdyn_can_joint_torque_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real y;
     if ((c == NULL) || (si == NULL)) {
         return MDYN_ERR_NULL;
@@ -183,12 +201,21 @@ int mdyn_can_joint_torque_to_si(const mdyn_can_joint_config *c, mdyn_real raw, m
     if (mdyn_isfinite(raw) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
+#if MDYN_SCALAR_IS_FIXED
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
+        y = mdyn_mul(mdyn_mul(mdyn_mul(dir(c), c->rated_torque), mdyn_div(raw, MDYN_REAL_C(1000.0))), c->gear_ratio);
+    } else {
+        y = mdyn_mul(mdyn_mul(dir(c), raw), c->gear_ratio);
+    }
+#else
     y = mdyn_mul(mdyn_mul(mdyn_mul(dir(c), torque_scale(c)), raw), c->gear_ratio);
-    return finish(y, si);
+#endif
+    return finish(y, si, mark);
 }
 
 int mdyn_can_joint_position_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real y;
     if ((c == NULL) || (raw == NULL)) {
         return MDYN_ERR_NULL;
@@ -197,11 +224,12 @@ int mdyn_can_joint_position_from_si(const mdyn_can_joint_config *c, mdyn_real si
         return MDYN_ERR_NONFINITE_ARG;
     }
     y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio), c->position_scale);
-    return finish(y, raw);
+    return finish(y, raw, mark);
 }
 
 int mdyn_can_joint_velocity_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
 {
+    const uint32_t mark = mdyn_overflow_mark();
     mdyn_real y;
     if ((c == NULL) || (raw == NULL)) {
         return MDYN_ERR_NULL;
@@ -210,14 +238,24 @@ int mdyn_can_joint_velocity_from_si(const mdyn_can_joint_config *c, mdyn_real si
         return MDYN_ERR_NONFINITE_ARG;
     }
     y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio), c->velocity_scale);
-    return finish(y, raw);
+    return finish(y, raw, mark);
 }
 
 /* Joint torque -> protocol units, for a valid c and finite si. */
 static int torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)
 {
+    const uint32_t mark = mdyn_overflow_mark();
+#if MDYN_SCALAR_IS_FIXED
+    /* per mille of the rated torque: divide by g rated first, then scale, so
+     * that 0.001 (66 steps, 0.7 % off) never enters */
+    const mdyn_real y = ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402)
+                            ? mdyn_mul(mdyn_div(mdyn_mul(dir(c), si), mdyn_mul(c->gear_ratio, c->rated_torque)),
+                                       MDYN_REAL_C(1000.0))
+                            : mdyn_div(mdyn_mul(dir(c), si), c->gear_ratio);
+#else
     const mdyn_real y = mdyn_div(mdyn_mul(dir(c), si), mdyn_mul(c->gear_ratio, torque_scale(c)));
-    return finish(y, raw);
+#endif
+    return finish(y, raw, mark);
 }
 
 int mdyn_can_joint_torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_real *raw)

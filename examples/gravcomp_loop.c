@@ -121,11 +121,11 @@ int main(int argc, char **argv)
         if (compensate) {
             (void)mdyn_gravcomp_step(&gc, link_.now_us);    /* tau = G(q) out, or the safe command */
         } else {
-            const mdyn_real zeros[3] = {0, 0, 0};
+            const mdyn_real zeros[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
             (void)mdyn_jointbus_send_torques(&bus, zeros);
         }
         for (j = 0; j < 3; ++j) {
-            const double d = fabs((double)arm.q[j] - (double)q0[j]);
+            const double d = fabs(mdyn_real_to_double(arm.q[j]) - mdyn_real_to_double(q0[j]));
             if (d > moved) moved = d;
         }
     }

@@ -19,7 +19,7 @@ FW_CC      ?= arm-none-eabi-gcc
 FW_SIZE    ?= arm-none-eabi-size
 FW_QEMU    ?= qemu-system-arm
 FW_TIMEOUT ?= 300
-FW_TARGETS := m0-float m3-float m4f-float m7-float m7-double
+FW_TARGETS := m0-fixed m3-fixed m0-float m3-float m4f-float m7-float m7-double
 
 fw_machine_m0  := microbit
 fw_machine_m3  := mps2-an385
@@ -53,10 +53,10 @@ FW_LDLIBS    := -lc -lgcc
 
 # The reference data, from the host in double.
 FW_REF := $(FW_DIR)/fw_reference.h
-$(FW_DIR)/gen_fw_reference: tests/firmware/gen_fw_reference.c $(CORE_SRCS) $(wildcard include/mdyn/*.h src/*.h src/models/*.h)
+$(FW_DIR)/gen_fw_reference: tests/firmware/gen_fw_reference.c programs/model_c.c $(CORE_SRCS) $(wildcard include/mdyn/*.h src/*.h src/models/*.h programs/include/mdyn/*.h)
 	@mkdir -p $(@D)
 	@$(if $(Q),echo "  CCLD    $@",true)
-	$(Q)$(CC) -std=c99 -O1 -Iinclude -DMDYN_SCALAR=double $< $(CORE_SRCS) -lm -o $@
+	$(Q)$(CC) -std=c99 -O1 $(INC_PROGRAMS) -DMDYN_SCALAR=double $< programs/model_c.c $(CORE_SRCS) -lm -o $@
 $(FW_REF): $(FW_DIR)/gen_fw_reference
 	$(Q)$< > $@.tmp && mv $@.tmp $@
 

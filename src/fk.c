@@ -27,8 +27,7 @@ void mdyni_pose_step(const mdyn_xform *X, mdyn_real R[9], mdyn_real p[3])
     for (i = 0; i < 3; ++i) {
         for (j = 0; j < 3; ++j) {
             Rn[(3 * i) + j] =
-                mdyn_madd(mdyn_madd(mdyn_mul(R[3 * i], X->rot[3 * j]), R[(3 * i) + 1], X->rot[(3 * j) + 1]),
-                          R[(3 * i) + 2], X->rot[(3 * j) + 2]);
+                mdyn_dot3(R[3 * i], X->rot[3 * j], R[(3 * i) + 1], X->rot[(3 * j) + 1], R[(3 * i) + 2], X->rot[(3 * j) + 2]);
         }
     }
     for (i = 0; i < 9; ++i) {

@@ -30,8 +30,8 @@ static inline void to_child(const mdyn_joint *jt, mdyn_real s, mdyn_real c, cons
         const int a = plane[1];
         const int b = plane[2];
         y[k] = t[k];
-        y[a] = mdyn_madd(mdyn_mul(c, t[a]), s, t[b]);
-        y[b] = mdyn_msub(mdyn_mul(c, t[b]), s, t[a]);
+        y[a] = mdyn_dot2(c, t[a], s, t[b]);
+        y[b] = mdyn_dot2n(c, t[b], s, t[a]);
     } else {
         /* Rot(u, -q) t = c t - s (u x t) + (1 - c)(u . t) u */
         const mdyn_real *u = jt->axis;
@@ -57,8 +57,8 @@ static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, con
         const int a = plane[1];
         const int b = plane[2];
         t[k] = y[k];
-        t[a] = mdyn_msub(mdyn_mul(c, y[a]), s, y[b]);
-        t[b] = mdyn_madd(mdyn_mul(c, y[b]), s, y[a]);
+        t[a] = mdyn_dot2n(c, y[a], s, y[b]);
+        t[b] = mdyn_dot2(c, y[b], s, y[a]);
     } else {
         /* Rot(u, q) y = c y + s (u x y) + (1 - c)(u . y) u */
         const mdyn_real *u = jt->axis;

@@ -51,15 +51,15 @@
 
 static inline mdyn_real v3_dot(const mdyn_real a[3], const mdyn_real b[3])
 {
-    return mdyn_madd(mdyn_madd(mdyn_mul(a[0], b[0]), a[1], b[1]), a[2], b[2]);
+    return mdyn_dot3(a[0], b[0], a[1], b[1], a[2], b[2]);
 }
 
 /* out = a x b; out may alias a or b. */
 static inline void v3_cross(const mdyn_real a[3], const mdyn_real b[3], mdyn_real out[3])
 {
-    const mdyn_real x = mdyn_msub(mdyn_mul(a[1], b[2]), a[2], b[1]);
-    const mdyn_real y = mdyn_msub(mdyn_mul(a[2], b[0]), a[0], b[2]);
-    const mdyn_real z = mdyn_msub(mdyn_mul(a[0], b[1]), a[1], b[0]);
+    const mdyn_real x = mdyn_dot2n(a[1], b[2], a[2], b[1]);
+    const mdyn_real y = mdyn_dot2n(a[2], b[0], a[0], b[2]);
+    const mdyn_real z = mdyn_dot2n(a[0], b[1], a[1], b[0]);
     out[0] = x;
     out[1] = y;
     out[2] = z;
@@ -68,9 +68,9 @@ static inline void v3_cross(const mdyn_real a[3], const mdyn_real b[3], mdyn_rea
 /* out += a x b; out must not alias a or b. */
 static inline void v3_cross_add(const mdyn_real a[3], const mdyn_real b[3], mdyn_real out[3])
 {
-    out[0] = mdyn_add(out[0], mdyn_msub(mdyn_mul(a[1], b[2]), a[2], b[1]));
-    out[1] = mdyn_add(out[1], mdyn_msub(mdyn_mul(a[2], b[0]), a[0], b[2]));
-    out[2] = mdyn_add(out[2], mdyn_msub(mdyn_mul(a[0], b[1]), a[1], b[0]));
+    out[0] = mdyn_add_dot2n(out[0], a[1], b[2], a[2], b[1]);
+    out[1] = mdyn_add_dot2n(out[1], a[2], b[0], a[0], b[2]);
+    out[2] = mdyn_add_dot2n(out[2], a[0], b[1], a[1], b[0]);
 }
 
 static inline void v3_copy(const mdyn_real a[3], mdyn_real out[3])
@@ -112,17 +112,17 @@ static inline void v3_scale(mdyn_real s, const mdyn_real a[3], mdyn_real out[3])
 /* out = E a; out must not alias a. */
 static inline void m3_mul_v3(const mdyn_real E[9], const mdyn_real a[3], mdyn_real out[3])
 {
-    out[0] = mdyn_madd(mdyn_madd(mdyn_mul(E[0], a[0]), E[1], a[1]), E[2], a[2]);
-    out[1] = mdyn_madd(mdyn_madd(mdyn_mul(E[3], a[0]), E[4], a[1]), E[5], a[2]);
-    out[2] = mdyn_madd(mdyn_madd(mdyn_mul(E[6], a[0]), E[7], a[1]), E[8], a[2]);
+    out[0] = mdyn_dot3(E[0], a[0], E[1], a[1], E[2], a[2]);
+    out[1] = mdyn_dot3(E[3], a[0], E[4], a[1], E[5], a[2]);
+    out[2] = mdyn_dot3(E[6], a[0], E[7], a[1], E[8], a[2]);
 }
 
 /* out = E^T a; out must not alias a. */
 static inline void m3t_mul_v3(const mdyn_real E[9], const mdyn_real a[3], mdyn_real out[3])
 {
-    out[0] = mdyn_madd(mdyn_madd(mdyn_mul(E[0], a[0]), E[3], a[1]), E[6], a[2]);
-    out[1] = mdyn_madd(mdyn_madd(mdyn_mul(E[1], a[0]), E[4], a[1]), E[7], a[2]);
-    out[2] = mdyn_madd(mdyn_madd(mdyn_mul(E[2], a[0]), E[5], a[1]), E[8], a[2]);
+    out[0] = mdyn_dot3(E[0], a[0], E[3], a[1], E[6], a[2]);
+    out[1] = mdyn_dot3(E[1], a[0], E[4], a[1], E[7], a[2]);
+    out[2] = mdyn_dot3(E[2], a[0], E[5], a[1], E[8], a[2]);
 }
 
 /* out = A B (3x3); out must not alias A or B. */
@@ -132,8 +132,7 @@ static inline void m3_mul_m3(const mdyn_real A[9], const mdyn_real B[9], mdyn_re
     int j;
     for (i = 0; i < 3; ++i) {
         for (j = 0; j < 3; ++j) {
-            out[(3 * i) + j] = mdyn_madd(mdyn_madd(mdyn_mul(A[3 * i], B[j]), A[(3 * i) + 1], B[3 + j]),
-                                         A[(3 * i) + 2], B[6 + j]);
+            out[(3 * i) + j] = mdyn_dot3(A[3 * i], B[j], A[(3 * i) + 1], B[3 + j], A[(3 * i) + 2], B[6 + j]);
         }
     }
 }
@@ -141,9 +140,9 @@ static inline void m3_mul_m3(const mdyn_real A[9], const mdyn_real B[9], mdyn_re
 /* Symmetric 3x3 in URDF order {xx, xy, xz, yy, yz, zz} times a vector. */
 static inline void sym3_mul_v3(const mdyn_real S[6], const mdyn_real a[3], mdyn_real out[3])
 {
-    out[0] = mdyn_madd(mdyn_madd(mdyn_mul(S[0], a[0]), S[1], a[1]), S[2], a[2]);
-    out[1] = mdyn_madd(mdyn_madd(mdyn_mul(S[1], a[0]), S[3], a[1]), S[4], a[2]);
-    out[2] = mdyn_madd(mdyn_madd(mdyn_mul(S[2], a[0]), S[4], a[1]), S[5], a[2]);
+    out[0] = mdyn_dot3(S[0], a[0], S[1], a[1], S[2], a[2]);
+    out[1] = mdyn_dot3(S[1], a[0], S[3], a[1], S[4], a[2]);
+    out[2] = mdyn_dot3(S[2], a[0], S[4], a[1], S[5], a[2]);
 }
 
 /* ---- Joint transform ---------------------------------------------------- */

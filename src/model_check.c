@@ -64,10 +64,28 @@ int mdyni_check_axis(const mdyn_real axis[3])
     return MDYN_OK;
 }
 
-/* All principal minors of the symmetric S (packed) >= -tol * scale^k. */
-static int sym3_is_psd(const mdyn_real S[6], mdyn_real scale)
+/* All principal minors of the symmetric S (packed) >= -tol * scale^k. In
+ * fixed point S is first divided by its scale: the minors of a small
+ * inertia (1e-2 kg m^2 has a determinant of 1e-6, below one step) would
+ * otherwise round to zero and accept anything. */
+static int sym3_is_psd(const mdyn_real S_in[6], mdyn_real scale_in)
 {
+#if MDYN_SCALAR_IS_FIXED
+    mdyn_real S[6];
+    const mdyn_real scale = mdyn_gt(scale_in, ZERO) ? ONE : ZERO;
+    int k;
+    for (k = 0; k < 6; ++k) {
+        S[k] = mdyn_gt(scale_in, ZERO) ? mdyn_div(S_in[k], scale_in) : S_in[k];
+    }
+    /* Normalised, an inertia of 1e-2 kg m^2 carries a few steps of
+     * rounding per component (0.1 % of its scale once rotated into another
+     * frame): a thin rod on the triangle bound must still pass. */
+    const mdyn_real tol = mdyn_mul(MDYN_REAL_C(2e-3), scale);
+#else
+    const mdyn_real *S = S_in;
+    const mdyn_real scale = scale_in;
     const mdyn_real tol = mdyn_mul(MDYN_CHECK_TOL, scale);
+#endif
     const mdyn_real tol2 = mdyn_mul(tol, scale);
     const mdyn_real tol3 = mdyn_mul(tol2, scale);
     const mdyn_real xx = S[0];

@@ -45,8 +45,8 @@ void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
         for (i = 0; i < 3; ++i) {
             const mdyn_real ra = R0[(3 * i) + a];
             const mdyn_real rb = R0[(3 * i) + b];
-            E[(3 * a) + i] = mdyn_madd(mdyn_mul(c, ra), s, rb);
-            E[(3 * b) + i] = mdyn_msub(mdyn_mul(c, rb), s, ra);
+            E[(3 * a) + i] = mdyn_dot2(c, ra, s, rb);
+            E[(3 * b) + i] = mdyn_dot2n(c, rb, s, ra);
             E[(3 * k) + i] = R0[(3 * i) + k];
         }
     } else {
@@ -76,8 +76,7 @@ void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X)
         for (i = 0; i < 3; ++i) {
             for (j = 0; j < 3; ++j) {
                 E[(3 * j) + i] =
-                    mdyn_madd(mdyn_madd(mdyn_mul(R0[3 * i], rot[j]), R0[(3 * i) + 1], rot[3 + j]),
-                              R0[(3 * i) + 2], rot[6 + j]);
+                    mdyn_dot3(R0[3 * i], rot[j], R0[(3 * i) + 1], rot[3 + j], R0[(3 * i) + 2], rot[6 + j]);
             }
         }
     }
@@ -96,12 +95,12 @@ void mdyni_sym3_rotate_t(const mdyn_real E[9], const mdyn_real S[6], mdyn_real o
         T[6 + j] = col[2];
     }
     /* out_ij = sum_k E_ki T_kj */
-    out[0] = mdyn_madd(mdyn_madd(mdyn_mul(E[0], T[0]), E[3], T[3]), E[6], T[6]);
-    out[1] = mdyn_madd(mdyn_madd(mdyn_mul(E[0], T[1]), E[3], T[4]), E[6], T[7]);
-    out[2] = mdyn_madd(mdyn_madd(mdyn_mul(E[0], T[2]), E[3], T[5]), E[6], T[8]);
-    out[3] = mdyn_madd(mdyn_madd(mdyn_mul(E[1], T[1]), E[4], T[4]), E[7], T[7]);
-    out[4] = mdyn_madd(mdyn_madd(mdyn_mul(E[1], T[2]), E[4], T[5]), E[7], T[8]);
-    out[5] = mdyn_madd(mdyn_madd(mdyn_mul(E[2], T[2]), E[5], T[5]), E[8], T[8]);
+    out[0] = mdyn_dot3(E[0], T[0], E[3], T[3], E[6], T[6]);
+    out[1] = mdyn_dot3(E[0], T[1], E[3], T[4], E[6], T[7]);
+    out[2] = mdyn_dot3(E[0], T[2], E[3], T[5], E[6], T[8]);
+    out[3] = mdyn_dot3(E[1], T[1], E[4], T[4], E[7], T[7]);
+    out[4] = mdyn_dot3(E[1], T[2], E[4], T[5], E[7], T[8]);
+    out[5] = mdyn_dot3(E[2], T[2], E[5], T[5], E[8], T[8]);
 }
 
 void mdyni_inertia_to_parent_add(const mdyn_xform *X, const mdyn_body_inertia *I, mdyn_body_inertia *acc)
@@ -302,7 +301,7 @@ static void m3_rotate_t_sym(const mdyn_real E[9], const mdyn_real Z[9], mdyn_rea
     for (i = 0; i < 3; ++i) {
         for (j = i; j < 3; ++j) {
             const mdyn_real v =
-                mdyn_madd(mdyn_madd(mdyn_mul(E[i], T[j]), E[3 + i], T[3 + j]), E[6 + i], T[6 + j]);
+                mdyn_dot3(E[i], T[j], E[3 + i], T[3 + j], E[6 + i], T[6 + j]);
             out[(3 * i) + j] = v;
             out[(3 * j) + i] = v;
         }

@@ -33,6 +33,14 @@
 
 #include <stdint.h>
 
+/* The fixed-point operations are a few instructions each; at -Os GCC would
+ * otherwise call them out of line, which costs more than the operation. */
+#if defined(__GNUC__) || defined(__clang__)
+#define MDYN_FX_INLINE static inline __attribute__((always_inline))
+#else
+#define MDYN_FX_INLINE static inline
+#endif
+
 /* The sticky saturation count of the fixed-point build (below); tagged so
  * that libraries of two builds can be linked into one host program. */
 #define mdyn_fixed_overflow_count MDYN_CORE_API(mdyn_fixed_overflow_count)
@@ -96,7 +104,10 @@ typedef float mdyn_real;
  * result is refused exactly where a float build refuses infinity or NaN,
  * and every algorithm also returns MDYN_ERR_NONFINITE_RESULT when the count
  * moved during its call (an intermediate saturated and later came
- * back into range). No operation has undefined behaviour: products are
+ * back into range). A result that is exactly a rail (32768 - 2^-16 or
+ * -32768) was computed without overflow and is not counted, but it still
+ * reads as non-finite where a check looks at it: a false alarm, never a
+ * missed overflow. No operation has undefined behaviour: products are
  * formed in int64, shifts of negative values are replaced by division by
  * a power of two or are of unsigned values.
  */
@@ -138,28 +149,54 @@ typedef int32_t mdyn_real;
 
 extern volatile uint32_t mdyn_fixed_overflow_count;
 
-/* Clamp an int64 to the int32 range; a clamp counts as an overflow. */
-static inline mdyn_real mdyni_fx_sat64(int64_t x)
+/* The slow path of every saturating operation: counts the overflow and
+ * returns the rail of the sign. Out of line (src/scalar.c), so that the
+ * inline fast paths stay a few instructions long. */
+#define mdyn_fixed_saturate MDYN_CORE_API(mdyn_fixed_saturate)
+mdyn_real mdyn_fixed_saturate(int negative);
+
+/* An int64 clamped to the int32 range (the slow, general form). */
+MDYN_FX_INLINE mdyn_real mdyni_fx_sat64(int64_t x)
 {
-    if (x > (int64_t)INT32_MAX) {
-        mdyn_fixed_overflow_count++;
-        return MDYN_REAL_SAT_MAX;
-    }
-    if (x < (int64_t)INT32_MIN) {
-        mdyn_fixed_overflow_count++;
-        return MDYN_REAL_SAT_MIN;
+    if ((x > (int64_t)INT32_MAX) || (x < (int64_t)INT32_MIN)) {
+        return mdyn_fixed_saturate((x < 0) ? 1 : 0);
     }
     return MDYNI_FX_MK(x);
 }
 
-/* x / 2^16 rounded to nearest (ties up), as floor((x + 2^15) / 2^16).
- * Written with an unsigned shift of a biased value: no signed shift. */
-static inline int64_t mdyni_fx_round16(int64_t x)
+/* The product of two int32 in an int64. ARMv6-M (Cortex-M0/M0+) has no
+ * 32x32->64 multiply: four 16x16 products (src/scalar.c, out of line: 25
+ * instructions inline at every call site would double the image) instead of
+ * the library's 64x64 multiply (__aeabi_lmul). Elsewhere (SMULL on ARMv7-M,
+ * IMUL on x86) the plain product is one instruction. */
+#if defined(__ARM_ARCH_6M__)
+#define mdyn_fixed_mul64 MDYN_CORE_API(mdyn_fixed_mul64)
+int64_t mdyn_fixed_mul64(int32_t a, int32_t b);
+#endif
+MDYN_FX_INLINE int64_t mdyni_fx_mul64(int32_t a, int32_t b)
 {
-    /* x + 2^63 + 2^15 maps every x in [-2^63, 2^63 - 2^15) onto
-     * [0, 2^64) in order (the callers' x stay below 2^62 + 2^47). */
-    const uint64_t u = ((uint64_t)x ^ ((uint64_t)1 << 63)) + (uint64_t)32768;
-    return (int64_t)(u >> 16) - (int64_t)((uint64_t)1 << 47);
+#if defined(__ARM_ARCH_6M__)
+    return mdyn_fixed_mul64(a, b);
+#else
+    return (int64_t)a * (int64_t)b;
+#endif
+}
+
+/* p / 2^16 rounded to nearest (ties up), saturated to int32, for any p
+ * below 2^63 - 2^15 in magnitude. The bit pattern of p + 2^15 shifted
+ * right by 16 is the floor for every sign, so no signed shift is needed;
+ * the result fits when bits 47..63 of p + 2^15 are all equal, which one
+ * unsigned compare of the high word decides. The conversion of the low
+ * word to int32 is the usual modulo one (C99 6.3.1.3: implementation-
+ * defined; modulo in GCC, clang and every compiler for these targets). */
+MDYN_FX_INLINE mdyn_real mdyni_fx_narrow16(int64_t p)
+{
+    const uint64_t u = (uint64_t)p + 32768U;
+    const uint32_t hi = (uint32_t)(u >> 32);
+    if ((uint32_t)(hi + 0x8000U) >= 0x10000U) {
+        return mdyn_fixed_saturate((int)(hi >> 31));
+    }
+    return MDYNI_FX_MK((int32_t)(uint32_t)(u >> 16));
 }
 #endif
 
@@ -195,36 +232,55 @@ static inline long mdyn_real_round_long(mdyn_real a)
 }
 #else
 #define R_ MDYNI_FX_RAW
-static inline mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) + (int64_t)R_(b)); }
-static inline mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) - (int64_t)R_(b)); }
-static inline mdyn_real mdyn_mul(mdyn_real a, mdyn_real b)
+#if defined(__GNUC__) || defined(__clang__)
+/* One add and a branch on the overflow flag. */
+MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b)
 {
-    return mdyni_fx_sat64(mdyni_fx_round16((int64_t)R_(a) * (int64_t)R_(b)));
+    int32_t r;
+    if (__builtin_add_overflow(R_(a), R_(b), &r)) {
+        return mdyn_fixed_saturate((R_(b) < 0) ? 1 : 0);
+    }
+    return MDYNI_FX_MK(r);
 }
-static inline mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)R_(a)); }
-static inline mdyn_real mdyn_madd(mdyn_real acc, mdyn_real a, mdyn_real b)
+MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b)
 {
-    return mdyni_fx_sat64(mdyni_fx_round16(((int64_t)R_(acc) * 65536) + ((int64_t)R_(a) * (int64_t)R_(b))));
+    int32_t r;
+    if (__builtin_sub_overflow(R_(a), R_(b), &r)) {
+        return mdyn_fixed_saturate((R_(b) > 0) ? 1 : 0);
+    }
+    return MDYNI_FX_MK(r);
 }
-static inline mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b)
+#else
+MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) + (int64_t)R_(b)); }
+MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) - (int64_t)R_(b)); }
+#endif
+MDYN_FX_INLINE mdyn_real mdyn_mul(mdyn_real a, mdyn_real b) { return mdyni_fx_narrow16(mdyni_fx_mul64(R_(a), R_(b))); }
+MDYN_FX_INLINE mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)R_(a)); }
+/* acc +- a b with one rounding: |acc 2^16| + |a b| < 2^47 + 2^62. */
+MDYN_FX_INLINE mdyn_real mdyn_madd(mdyn_real acc, mdyn_real a, mdyn_real b)
 {
-    return mdyni_fx_sat64(mdyni_fx_round16(((int64_t)R_(acc) * 65536) - ((int64_t)R_(a) * (int64_t)R_(b))));
+    return mdyni_fx_narrow16(((int64_t)R_(acc) * 65536) + mdyni_fx_mul64(R_(a), R_(b)));
 }
-static inline mdyn_real mdyn_half(mdyn_real a) { return MDYNI_FX_MK(R_(a) / 2); }
-static inline mdyn_real mdyn_abs(mdyn_real a)
+MDYN_FX_INLINE mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b)
+{
+    return mdyni_fx_narrow16(((int64_t)R_(acc) * 65536) - mdyni_fx_mul64(R_(a), R_(b)));
+}
+MDYN_FX_INLINE mdyn_real mdyn_half(mdyn_real a) { return MDYNI_FX_MK(R_(a) / 2); }
+MDYN_FX_INLINE mdyn_real mdyn_abs(mdyn_real a)
 {
     return mdyni_fx_sat64((R_(a) < 0) ? -(int64_t)R_(a) : (int64_t)R_(a));
 }
-static inline mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
+MDYN_FX_INLINE mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
 {
     /* round(a * 2^16 / b): |a * 2^16| < 2^47, so the sum cannot overflow. */
     const int64_t n = (int64_t)R_(a) * 65536;
     const int64_t d = (int64_t)R_(b);
     const int64_t half = ((d < 0) ? -d : d) / 2;
-    return mdyni_fx_sat64((((n < 0) == (d < 0)) ? (n + half) : (n - half)) / d);
+    /* half a divisor away from zero, then C's truncation toward zero */
+    return mdyni_fx_sat64(((n < 0) ? (n - half) : (n + half)) / d);
 }
-static inline mdyn_real mdyn_recip(mdyn_real a) { return mdyn_div(MDYNI_FX_MK(MDYN_FIXED_ONE), a); }
-static inline int mdyn_isfinite(mdyn_real a)
+MDYN_FX_INLINE mdyn_real mdyn_recip(mdyn_real a) { return mdyn_div(MDYNI_FX_MK(MDYN_FIXED_ONE), a); }
+MDYN_FX_INLINE int mdyn_isfinite(mdyn_real a)
 {
     return ((R_(a) != INT32_MAX) && (R_(a) != INT32_MIN)) ? 1 : 0;
 }
@@ -311,11 +367,87 @@ static inline mdyn_real mdyn_real_from_us(uint64_t us)
 #endif
 }
 
+/*
+ * Sums of products with one rounding: dot2 = a b + c d, dot2n = a b - c d,
+ * dot3 = a0 b0 + a1 b1 + a2 b2, add_dot2n = acc + (a b - c d). In the
+ * floating-point builds they are exactly the expressions the algorithms
+ * wrote before (same association, so the same bits); in fixed point the
+ * products are summed in int64 and rounded once, which is both faster (a
+ * multiply-accumulate per term) and more accurate. The int64 sums cannot
+ * overflow for finite operands (|a b| < 2^62); the third term of dot3 is
+ * added with an overflow check, and the rail-times-rail corner of the
+ * first two wraps to a saturated value of the wrong sign at worst (its
+ * inputs were already non-finite).
+ */
+#if MDYN_SCALAR_IS_FLOATING
+static inline mdyn_real mdyn_dot2(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d) { return (a * b) + (c * d); }
+static inline mdyn_real mdyn_dot2n(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d) { return (a * b) - (c * d); }
+static inline mdyn_real mdyn_dot3(mdyn_real a0, mdyn_real b0, mdyn_real a1, mdyn_real b1, mdyn_real a2, mdyn_real b2)
+{
+    return ((a0 * b0) + (a1 * b1)) + (a2 * b2);
+}
+static inline mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    return acc + ((a * b) - (c * d));
+}
+#else
+/* x + y of two int64 with wrap-around defined (unsigned) arithmetic. */
+MDYN_FX_INLINE int64_t mdyni_fx_wrap_add(int64_t x, int64_t y) { return (int64_t)((uint64_t)x + (uint64_t)y); }
+MDYN_FX_INLINE mdyn_real mdyn_dot2(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    return mdyni_fx_narrow16(
+        mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)), mdyni_fx_mul64(MDYNI_FX_RAW(c), MDYNI_FX_RAW(d))));
+}
+MDYN_FX_INLINE mdyn_real mdyn_dot2n(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    return mdyni_fx_narrow16(mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)),
+                                               -mdyni_fx_mul64(MDYNI_FX_RAW(c), MDYNI_FX_RAW(d))));
+}
+MDYN_FX_INLINE mdyn_real mdyn_dot3(mdyn_real a0, mdyn_real b0, mdyn_real a1, mdyn_real b1, mdyn_real a2, mdyn_real b2)
+{
+    const int64_t s = mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a0), MDYNI_FX_RAW(b0)),
+                                        mdyni_fx_mul64(MDYNI_FX_RAW(a1), MDYNI_FX_RAW(b1)));
+    const int64_t p = mdyni_fx_mul64(MDYNI_FX_RAW(a2), MDYNI_FX_RAW(b2));
+#if defined(__GNUC__) || defined(__clang__)
+    int64_t t;
+    if (__builtin_add_overflow(s, p, &t)) {
+        return mdyn_fixed_saturate((p < 0) ? 1 : 0);
+    }
+    return mdyni_fx_narrow16(t);
+#else
+    if (((p > 0) && (s > (INT64_MAX - p))) || ((p < 0) && (s < (INT64_MIN - p)))) {
+        return mdyn_fixed_saturate((p < 0) ? 1 : 0);
+    }
+    return mdyni_fx_narrow16(s + p);
+#endif
+}
+MDYN_FX_INLINE mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    /* |acc 2^16| < 2^47 and |a b - c d| < 2^63 - 2^47 for finite operands
+     * below 2^30.9 in magnitude; beyond that the product term saturates. */
+    const int64_t p = mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)),
+                                        -mdyni_fx_mul64(MDYNI_FX_RAW(c), MDYNI_FX_RAW(d)));
+    const int64_t x = (int64_t)MDYNI_FX_RAW(acc) * 65536;
+#if defined(__GNUC__) || defined(__clang__)
+    int64_t t;
+    if (__builtin_add_overflow(x, p, &t)) {
+        return mdyn_fixed_saturate((p < 0) ? 1 : 0);
+    }
+    return mdyni_fx_narrow16(t);
+#else
+    if (((p > 0) && (x > (INT64_MAX - p))) || ((p < 0) && (x < (INT64_MIN - p)))) {
+        return mdyn_fixed_saturate((p < 0) ? 1 : 0);
+    }
+    return mdyni_fx_narrow16(x + p);
+#endif
+}
+#endif
+
 /* Comparisons (every build); a struct cannot be compared with <. */
 #if MDYN_SCALAR_IS_FIXED
-static inline int mdyn_lt(mdyn_real a, mdyn_real b) { return (R_(a) < R_(b)) ? 1 : 0; }
-static inline int mdyn_le(mdyn_real a, mdyn_real b) { return (R_(a) <= R_(b)) ? 1 : 0; }
-static inline int mdyn_eq(mdyn_real a, mdyn_real b) { return (R_(a) == R_(b)) ? 1 : 0; }
+MDYN_FX_INLINE int mdyn_lt(mdyn_real a, mdyn_real b) { return (R_(a) < R_(b)) ? 1 : 0; }
+MDYN_FX_INLINE int mdyn_le(mdyn_real a, mdyn_real b) { return (R_(a) <= R_(b)) ? 1 : 0; }
+MDYN_FX_INLINE int mdyn_eq(mdyn_real a, mdyn_real b) { return (R_(a) == R_(b)) ? 1 : 0; }
 #undef R_
 #else
 static inline int mdyn_lt(mdyn_real a, mdyn_real b) { return (a < b) ? 1 : 0; }

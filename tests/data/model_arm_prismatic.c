@@ -58,7 +58,7 @@ const mdyn_joint_desc mdyn_model_arm_prismatic_joints[MDYN_MODEL_ARM_PRISMATIC_D
      MDYN_REAL_C(0.4), {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.03)},
      {MDYN_REAL_C(0.0003), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0003), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0001)},
      MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
-     -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT},
+     MDYN_NO_LOWER_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT},
 };
 
 /* Tip links: name, joint whose frame carries them, rot (joint <- tip), pos. */

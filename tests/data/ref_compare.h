@@ -9,6 +9,14 @@
  * and the worst over all states is reported. The inputs are rounded to
  * mdyn_real; in the float build the reference still holds the double
  * results, so the error includes the rounding of the inputs.
+ *
+ * Forward dynamics in fixed point: the error of qdd is the quantisation of
+ * M and tau times cond(M), and a link inertia of a few steps (arm_prismatic's
+ * spin joint, izz = 1e-4 = 6.5 steps, is stored 7 % off) dominates it
+ * (measured worst 0.19). The fixed build checks the backward error instead,
+ * the torque residual M_ref (qdd - qdd_ref) against tau:
+ *   max_k |(M_ref (qdd - qdd_ref))_k| / max(max_k |tau_k|, REF_FLOOR),
+ * which is what a Q16.16 solve can promise.
  */
 #ifndef MDYN_REF_COMPARE_H
 #define MDYN_REF_COMPARE_H
@@ -18,7 +26,8 @@
 
 #include "mdyn/mdyn.h"
 #include "ref_types.h"
-#include "test_real.h"
+/* by its path from tests/: check_urdf2mdyn.sh builds with -Itests only */
+#include "support/test_real.h"
 
 #define REF_FLOOR 1e-6
 
@@ -31,9 +40,17 @@
 #if MDYN_SCALAR_IS_DOUBLE
 #define REF_TOL 1e-9
 #define REF_TOL_ABA 1e-9
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define REF_TOL 2e-5
 #define REF_TOL_ABA 5e-4
+#else
+/* fixed: 3e-3 for RNEA, gravity, mass matrix and Jacobian (measured worst
+ * 1.6e-3, the bundled Panda's gravity at a state where it is small; 1.2e-3
+ * the MIT arm's mass matrix, whose entries are a few 1e-3 kg m^2; 7.3e-4
+ * RNEA, 9.2e-5 Jacobian), 3e-3 for the forward dynamics torque residual
+ * (measured 1.2e-3, arm_serial). */
+#define REF_TOL 3e-3
+#define REF_TOL_ABA 3e-3
 #endif
 
 typedef struct ref_errors {
@@ -62,6 +79,29 @@ static double ref_rel(const mdyn_real *a, const double *b, int n)
     }
     return num / den;
 }
+
+#if MDYN_SCALAR_IS_FIXED
+/* The torque residual of state s (see above). */
+static double ref_aba_residual(const mdyn_real *qdd, const ref_robot *r, int s, int n)
+{
+    double num = 0.0;
+    double den = REF_FLOOR;
+    int i, j;
+    for (i = 0; i < n; ++i) {
+        double acc = 0.0;
+        for (j = 0; j < n; ++j) {
+            acc += r->mass[(s * n + i) * n + j] * (TD(qdd[j]) - r->aba[s * n + j]);
+        }
+        if (!(fabs(acc) <= num)) {
+            num = fabs(acc); /* NaN propagates as a failure */
+        }
+        if (fabs(r->tau[s * n + i]) > den) {
+            den = fabs(r->tau[s * n + i]);
+        }
+    }
+    return num / den;
+}
+#endif
 
 static void ref_max(double *worst, double e)
 {
@@ -111,7 +151,11 @@ static void ref_compare(const mdyn_model *m, const ref_robot *r, ref_errors *e)
         if ((e->rc = mdyn_forward_dynamics(m, &fd, q, qd, tau, NULL, out)) != MDYN_OK) {
             break;
         }
+#if MDYN_SCALAR_IS_FIXED
+        ref_max(&e->aba, ref_aba_residual(out, r, s, n));
+#else
         ref_max(&e->aba, ref_rel(out, &r->aba[s * n], n));
+#endif
         if ((e->rc = mdyn_jacobian(m, &d, q, r->jac_link, point, J)) != MDYN_OK) {
             break;
         }

@@ -1,15 +1,18 @@
 /*
  * fw_dynamics.c - the dynamics core on a Cortex-M core (under qemu-system-arm
  * with -icount shift=0, or on a board with semihosting). For every bundled
- * robot it builds the model on the target, computes gravity and RNEA at the
- * stored states and compares them with the host's double results
+ * robot it takes the model's const table (written on the host from the
+ * double model, so no model is built on the target), computes gravity and
+ * RNEA at the stored states and compares them with the host's double results
  * (fw_reference.h, written by gen_fw_reference.c), then measures the
  * instructions per call (SysTick, calibrated) and the stack each call uses
  * (stack painting). Prints one line per robot and "RESULT PASS" or
  * "RESULT FAIL"; the exit status follows.
  *
  * Tolerances, relative to the robot's largest |torque| over the states:
- * double 1e-12; float 1e-5 (the firmware issue's target for float).
+ * double 1e-12; float 1e-5; fixed point (Q16.16) 1e-4 for gravity and 1e-3
+ * for RNEA (the firmware issue's targets; tests/accuracy measures the same
+ * bounds over 10,000 states on the host).
  */
 #include <stddef.h>
 #include <stdint.h>
@@ -19,6 +22,7 @@
 
 typedef struct fw_robot {
     const char *name;
+    const mdyn_model *model;
     const mdyn_real *q;
     const mdyn_real *qd;
     const mdyn_real *qdd;
@@ -35,11 +39,17 @@ typedef struct fw_robot {
 #define FW_REPEAT 4
 
 #if MDYN_SCALAR_IS_DOUBLE
-#define FW_TOL 1e-12
+#define FW_TOL_G 1e-12
+#define FW_TOL_R 1e-12
 #define FW_SCALAR "double"
-#else
-#define FW_TOL 1e-5
+#elif MDYN_SCALAR_IS_FLOAT
+#define FW_TOL_G 1e-5
+#define FW_TOL_R 1e-5
 #define FW_SCALAR "float"
+#else
+#define FW_TOL_G 1e-4
+#define FW_TOL_R 1e-3
+#define FW_SCALAR "fixed Q16.16"
 #endif
 
 static mdyn_model model;
@@ -106,7 +116,7 @@ static double worst_error(const fw_robot *r, int n, int rnea, int *rc_out)
         if (rc != MDYN_OK) *rc_out = rc;
         for (j = 0; j < n; ++j) {
             const double want = rnea ? r->rnea[s * n + j] : r->gravity[s * n + j];
-            double e = (double)out[j] - want;
+            double e = mdyn_real_to_double(out[j]) - want;
             if (e < 0.0) e = -e;
             if (e > worst) worst = e;
         }
@@ -134,7 +144,9 @@ int main(void)
     }
     for (i = 0; i < FW_N_ROBOTS; ++i) {
         const fw_robot *r = &fw_robots[i];
-        int rc_build = mdyn_model_by_name(r->name, &model);
+        int rc_build;
+        model = *r->model;
+        rc_build = mdyn_model_check(&model);
         int rc_g = MDYN_OK;
         int rc_t = MDYN_OK;
         double eg;
@@ -142,7 +154,7 @@ int main(void)
         int ok;
         if (rc_build != MDYN_OK) {
             mdyn_cm_puts(r->name);
-            mdyn_cm_puts(": the model does not build: ");
+            mdyn_cm_puts(": the model table is rejected: ");
             mdyn_cm_puts(mdyn_strerror(rc_build));
             mdyn_cm_puts("\n");
             failed = 1;
@@ -150,7 +162,7 @@ int main(void)
         }
         eg = worst_error(r, model.n, 0, &rc_g);
         et = worst_error(r, model.n, 1, &rc_t);
-        ok = (rc_g == MDYN_OK) && (rc_t == MDYN_OK) && (eg <= FW_TOL) && (et <= FW_TOL);
+        ok = (rc_g == MDYN_OK) && (rc_t == MDYN_OK) && (eg <= FW_TOL_G) && (et <= FW_TOL_R);
         if (!ok) failed = 1;
         mdyn_cm_puts(r->name);
         mdyn_cm_puts(": n ");
@@ -159,8 +171,10 @@ int main(void)
         put_ppb(eg);
         mdyn_cm_puts(", rnea error ");
         put_ppb(et);
-        mdyn_cm_puts(" (tolerance ");
-        put_ppb(FW_TOL);
+        mdyn_cm_puts(" (tolerances ");
+        put_ppb(FW_TOL_G);
+        mdyn_cm_puts(", ");
+        put_ppb(FW_TOL_R);
         mdyn_cm_puts("); instructions per call: gravity ");
         mdyn_cm_put_u32(instructions(r, model.n, 0));
         mdyn_cm_puts(", rnea ");

@@ -4,13 +4,17 @@
  * for every bundled robot, STATES random states within the joint limits
  * (q uniform within [q_min, q_max], or [-pi, pi] without limits; qd within
  * +-2 rad/s, qdd within +-5 rad/s^2; a fixed-seed generator, so the file
- * is the same on every host) and their gravity and RNEA torques.
+ * is the same on every host) and their gravity and RNEA torques; and each
+ * model as a ready const table (mdyn_model_write_c), so that the images
+ * build no model on the target and every scalar type gets the double model
+ * rounded by its compiler.
  * Usage: gen_fw_reference > fw_reference.h
  */
 #include <math.h>
 #include <stdio.h>
 
 #include "mdyn/mdyn.h"
+#include "mdyn/mdyn_model_c.h"
 
 #define STATES 8
 
@@ -84,12 +88,22 @@ int main(void)
         put_array("mdyn_real", "fw_qdd", name, qdd, STATES * n, 1);
         put_array("double", "fw_g", name, g, STATES * n, 0);
         put_array("double", "fw_tau", name, tau, STATES * n, 0);
+        {
+            char table[64];
+            snprintf(table, sizeof table, "fw_model_%s", name);
+            printf("static ");
+            if (mdyn_model_write_c(stdout, &m, table, name) != MDYN_OK) {
+                fprintf(stderr, "gen_fw_reference: %s: cannot write the model table\n", name);
+                return 1;
+            }
+        }
         printf("\n");
     }
     printf("static const fw_robot fw_robots[] = {\n");
     for (r = 0; r < mdyn_model_count(); ++r) {
         const char *name = mdyn_model_name(r);
-        printf("    {\"%s\", fw_q_%s, fw_qd_%s, fw_qdd_%s, fw_g_%s, fw_tau_%s},\n", name, name, name, name, name, name);
+        printf("    {\"%s\", &fw_model_%s, fw_q_%s, fw_qd_%s, fw_qdd_%s, fw_g_%s, fw_tau_%s},\n", name, name, name, name,
+               name, name, name);
     }
     printf("};\n#define FW_N_ROBOTS %d\n", mdyn_model_count());
     return 0;

@@ -16,6 +16,18 @@
 
 static mdyn_busconfig cfg;
 
+/* The CiA 402 joint's encoder. The fixed-point build refuses a scale below
+ * 1000 Q16.16 steps (2 pi / 4096 is 101 steps, 0.5 % off:
+ * mdyn_can_joint_config_check), so it reads a coarser one there and
+ * test_fixed_fine_encoder_refused checks the refusal. */
+#if MDYN_SCALAR_IS_FIXED
+#define ENCODER_COUNTS "256"
+#define ENCODER_COUNTS_D 256.0
+#else
+#define ENCODER_COUNTS "4096"
+#define ENCODER_COUNTS_D 4096.0
+#endif
+
 static const char good[] = "# a bus\n"
                            "[bus]\n"
                            "interface = can0   # the adapter\n"
@@ -39,7 +51,7 @@ static const char good[] = "# a bus\n"
                            "protocol = cia402\n"
                            "node_id = 4\n"
                            "rated_torque = 2.5\n"
-                           "encoder_counts = 4096\n"
+                           "encoder_counts = " ENCODER_COUNTS "\n"
                            "torque_limit = 5\n"
                            "[motor mine]\n"
                            "p = -12.5 12.5\n"
@@ -71,15 +83,15 @@ static void test_good(void **state)
     assert_int_equal(cfg.joint[0].node_id, 1u);
     assert_int_equal(cfg.joint[0].reply_id, 0x11u);
     assert_int_equal(cfg.joint[0].direction, -1);
-    assert_true(cfg.joint[0].gear_ratio == MDYN_REAL_C(6.0));
-    assert_true(cfg.joint[0].zero_offset == MDYN_REAL_C(0.25));
-    assert_true(cfg.joint[0].mit_range.v_max == MDYN_REAL_C(30.0));
-    assert_true(cfg.joint[0].mit_range.t_min == MDYN_REAL_C(-10.0));
+    assert_true(mdyn_eq(cfg.joint[0].gear_ratio, MDYN_REAL_C(6.0)));
+    assert_true(mdyn_eq(cfg.joint[0].zero_offset, MDYN_REAL_C(0.25)));
+    assert_true(mdyn_eq(cfg.joint[0].mit_range.v_max, MDYN_REAL_C(30.0)));
+    assert_true(mdyn_eq(cfg.joint[0].mit_range.t_min, MDYN_REAL_C(-10.0)));
     assert_int_equal(cfg.joint[1].protocol, MDYN_CAN_PROTO_ODRIVE);
-    assert_true(cfg.joint[1].torque_limit == MDYN_REAL_C(2.0));
+    assert_true(mdyn_eq(cfg.joint[1].torque_limit, MDYN_REAL_C(2.0)));
     assert_int_equal(cfg.joint[2].protocol, MDYN_CAN_PROTO_CIA402);
-    assert_true(cfg.joint[2].rated_torque == MDYN_REAL_C(2.5));
-    assert_true(cfg.joint[2].position_scale == MDYN_REAL_CE(6.283185307179586 / 4096.0));
+    assert_true(mdyn_eq(cfg.joint[2].rated_torque, MDYN_REAL_C(2.5)));
+    assert_true(mdyn_eq(cfg.joint[2].position_scale, MDYN_REAL_CE(6.283185307179586 / ENCODER_COUNTS_D)));
     assert_int_equal(mdyn_busconfig_socketcan_options(&cfg, &o, f, 16u), MDYN_OK);
     assert_string_equal(o.ifname, "can0");
     assert_int_equal(o.want_fd, 1);
@@ -187,9 +199,24 @@ static void test_structure(void **state)
     }
 }
 
+#if MDYN_SCALAR_IS_FIXED
+static void test_fixed_fine_encoder_refused(void **state)
+{
+    static const char conf[] = "[bus]\ninterface = can0\n[joint ankle]\nprotocol = cia402\nnode_id = 4\n"
+                               "rated_torque = 2.5\nencoder_counts = 4096\ntorque_limit = 5\n";
+    mdyn_busconfig_error e;
+    (void)state;
+    assert_int_equal(mdyn_busconfig_parse(conf, sizeof(conf) - 1u, "fine.conf", &cfg, &e), MDYN_ERR_CAN_BAD_CONFIG);
+    assert_non_null(strstr(e.message, "ankle"));
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+#if MDYN_SCALAR_IS_FIXED
+        cmocka_unit_test(test_fixed_fine_encoder_refused),
+#endif
         cmocka_unit_test(test_good),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_structure),

@@ -44,7 +44,7 @@ static void test_loads_same_dynamics_as_bundled(void **state)
     }
     /* Limits and friction come along; "inf" limits become MDYN_NO_LIMIT. */
     assert_true(fabs(TD(loaded.joint[0].tau_max) - 17.0) < 1e-12);
-    assert_true(loaded.joint[0].coulomb > 0);
+    assert_true(mdyn_gt(loaded.joint[0].coulomb, MDYN_REAL_C(0.0)));
 }
 
 /* Loads `text` through a temporary file and returns the code; err gets the message. */

@@ -53,7 +53,7 @@ static void setup_loop(const char *robot, const mdyn_real *q0, mdyn_real t_max)
     test_transport_init(&tt);
     arm_seen = 0;
     tt.now = 1000000u;
-    range.t_min = -t_max;
+    range.t_min = mdyn_neg(t_max);
     range.t_max = t_max;
     assert_int_equal(mdyn_model_by_name(robot, &plant), MDYN_OK);
     assert_int_equal(mdyn_model_by_name(robot, &ctl_model), MDYN_OK);
@@ -99,7 +99,7 @@ static double run_loop(double seconds, const mdyn_real *q0, int compensate)
         if (compensate) {
             (void)mdyn_gravcomp_step(&gc, tt.now);
         } else {
-            mdyn_real zeros[MDYN_MAX_DOF] = {0};
+            mdyn_real zeros[MDYN_MAX_DOF] = {MDYN_REAL_C(0.0)};
             (void)mdyn_jointbus_send_torques(&bus, zeros);
         }
         for (j = 0; j < plant.n; ++j) {
@@ -155,7 +155,8 @@ static void test_uncompensated_arm_falls(void **state)
 static void test_watchdog_and_motor_mode(void **state)
 {
     mdyn_can_frame cmd, reply;
-    mdyn_mit_command c = {0, 0, 0, 0, MDYN_REAL_C(5.0)};
+    mdyn_mit_command c = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                          MDYN_REAL_C(5.0)};
     (void)state;
     setup_loop("mit_arm3", NULL, MDYN_REAL_C(18.0));
     /* Out of motor mode: a command is answered but applies no torque. */
@@ -165,7 +166,7 @@ static void test_watchdog_and_motor_mode(void **state)
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
     tt.now += 1000u;
     assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
-    assert_true(sim.tau[0] == 0);
+    assert_true(mdyn_eq(sim.tau[0], MDYN_REAL_C(0.0)));
     /* Enter motor mode, command again: torque applied (within saturation). */
     assert_int_equal(mdyn_mit_encode_special(1, MDYN_MIT_SPECIAL_ENTER, &cmd), MDYN_OK);
     assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, tt.now, &reply), 1);
@@ -177,7 +178,7 @@ static void test_watchdog_and_motor_mode(void **state)
     /* Commands stop: after the 25 ms watchdog the torque is zero. */
     tt.now += 30000u;
     assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
-    assert_true(sim.tau[0] == 0);
+    assert_true(mdyn_eq(sim.tau[0], MDYN_REAL_C(0.0)));
     assert_int_equal((int)sim.stats.watchdog_trips, 1);
     /* Foreign IDs and silent actuators get no answer. */
     cmd.id = 0x55;

@@ -19,6 +19,16 @@
 
 #define NJ 2
 
+/* Relative slack of a slew-limited step (torque_slew * dt): in float the
+ * 1 ms period rounds; in Q16.16 it is 66 * 2^-16 s = 1.00708 ms, so a step
+ * of 100 N m/s is 0.100708 N m (measured exactly that): 0.708 %, and 0.71 %
+ * allowed. */
+#if MDYN_SCALAR_IS_FIXED
+#define SLEW_REL 7.1e-3
+#else
+#define SLEW_REL 1e-5
+#endif
+
 /* ---- Two simulated MIT motors, the in-memory transport's peer --------- */
 
 typedef struct motors {
@@ -46,7 +56,7 @@ static void motors_on_send(void *peer, const mdyn_can_frame *f, test_transport *
             r.motor_id = (uint8_t)k;
             r.p = TR(m->q[k]);
             r.v = TR(m->qd[k]);
-            r.t = 0;
+            r.t = MDYN_REAL_C(0.0);
             assert_int_equal(mdyn_mit_encode_reply(m->range, MDYN_MIT_REPLY_ORIGINAL, 0, &r, &out), MDYN_OK);
             test_transport_push(t, &out); /* stamped with the transport's clock */
         }
@@ -72,7 +82,7 @@ static double commanded_torque(int k, double *kd)
 }
 
 /* One MIT torque quantum of the range: (t_max - t_min) / 4095. */
-static double t_quantum(void) { return (double)(motor.range->t_max - motor.range->t_min) / 4095.0; }
+static double t_quantum(void) { return (TD(motor.range->t_max) - TD(motor.range->t_min)) / 4095.0; }
 
 static void pump(void) { (void)mdyn_jointbus_poll(&bus, 0, 64); }
 
@@ -133,7 +143,7 @@ static mdyn_gravcomp_config default_config(void)
 {
     mdyn_gravcomp_config cfg;
     mdyn_gravcomp_config_default(&cfg);
-    cfg.torque_slew = 0; /* most tests want the plain torques */
+    cfg.torque_slew = MDYN_REAL_C(0.0); /* most tests want the plain torques */
     return cfg;
 }
 
@@ -171,16 +181,16 @@ static void test_torque_limit_and_slew(void **state)
     cfg.torque_slew = MDYN_REAL_C(100.0); /* 0.1 N m per 1 ms cycle */
     cfg.ramp_after_fault = 1;
     setup_arm(&cfg);
-    assert_int_equal(mdyn_model_set_limits(&model, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_REAL_C(1.5)),
+    assert_int_equal(mdyn_model_set_limits(&model, 0, MDYN_NO_LOWER_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_REAL_C(1.5)),
                      MDYN_OK);
     (void)cycle(1000);
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     /* First cycles after the fault ramp up from zero by 0.1 N m per cycle. */
     assert_int_equal(cycle(1000), MDYN_OK);
-    assert_true(fabs(TD(gc.tau_last[0])) <= 0.1 * (1 + 1e-5)); /* float: dt rounds */
-    assert_true(fabs(TD(gc.tau_last[1])) <= 0.1 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0])) <= 0.1 * (1 + SLEW_REL)); /* dt rounds */
+    assert_true(fabs(TD(gc.tau_last[1])) <= 0.1 * (1 + SLEW_REL));
     assert_int_equal(cycle(1000), MDYN_OK);
-    assert_true(fabs(TD(gc.tau_last[0])) <= 0.2 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0])) <= 0.2 * (1 + SLEW_REL));
     /* After enough cycles: joint 0 sits at its 1.5 N m limit, joint 1 at G. */
     for (int i = 0; i < 200; ++i) assert_int_equal(cycle(1000), MDYN_OK);
     reference_gravity(g);
@@ -281,12 +291,21 @@ static void test_nonfinite_guard(void **state)
     (void)cycle(1000);
     assert_int_equal(mdyn_gravcomp_clear_fault(&gc, tt.now), MDYN_OK);
     {
+#if MDYN_SCALAR_IS_FIXED
+        /* m g |c| = 3000 * 1000 * 1000 = 3e9 is far beyond Q16.16 (32768). */
+        const mdyn_real huge_g[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(-1000.0), MDYN_REAL_C(0.0)};
+        const mdyn_real com[3] = {MDYN_REAL_C(1000.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
+        const mdyn_real mass = MDYN_REAL_C(3000.0);
+#else
         /* m g |c| = (MAX / 10) 1e5 1e5 overflows in double and float. */
-        const mdyn_real huge_g[3] = {0, MDYN_REAL_C(-1e5), 0};
-        const mdyn_real com[3] = {MDYN_REAL_C(1e5), 0, 0};
-        const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
+        const mdyn_real huge_g[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(-1e5), MDYN_REAL_C(0.0)};
+        const mdyn_real com[3] = {MDYN_REAL_C(1e5), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
+        const mdyn_real mass = mdyn_div(MDYN_REAL_MAX, MDYN_REAL_C(10.0));
+#endif
+        const mdyn_real I0[6] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                                 MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
         assert_int_equal(mdyn_model_set_gravity(&model, huge_g), MDYN_OK);
-        assert_int_equal(mdyn_model_set_payload(&model, 1, MDYN_REAL_MAX / 10, com, I0), MDYN_OK);
+        assert_int_equal(mdyn_model_set_payload(&model, 1, mass, com, I0), MDYN_OK);
     }
     motor.q[1] = 1.0;
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_NONFINITE);
@@ -303,14 +322,15 @@ static void test_damping_safe_command(void **state)
     assert_int_equal(cycle(1000), (int)MDYN_GRAVCOMP_FAULT_STALE);
     /* kd at the motor = 2 / g^2 = 2 (gear 1); t = 0. */
     assert_true(fabs(commanded_torque(1, &kd)) <= t_quantum());
-    assert_true(fabs(kd - 2.0) <= (double)(motor.range->kd_max - motor.range->kd_min) / 4095.0);
+    assert_true(fabs(kd - 2.0) <= (TD(motor.range->kd_max) - TD(motor.range->kd_min)) / 4095.0);
 }
 
 static void test_limit_spring_and_payload(void **state)
 {
     mdyn_gravcomp_config cfg = default_config();
-    const mdyn_real com[3] = {0, MDYN_REAL_C(-0.4), 0};
-    const mdyn_real I0[6] = {0, 0, 0, 0, 0, 0};
+    const mdyn_real com[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(-0.4), MDYN_REAL_C(0.0)};
+    const mdyn_real I0[6] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                             MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     double g[NJ];
     (void)state;
     cfg.limit_margin = MDYN_REAL_C(0.1);
@@ -356,7 +376,7 @@ static void test_no_ramp_catches_the_arm(void **state)
     motor.q[1] += 1.0;
     (void)cycle(1000);
     (void)cycle(1000);
-    assert_true(fabs(TD(gc.tau_last[0]) - g[0]) <= 0.2 * (1 + 1e-5));
+    assert_true(fabs(TD(gc.tau_last[0]) - g[0]) <= 0.2 * (1 + SLEW_REL));
 }
 
 static void test_stats_and_config_errors(void **state)
@@ -389,7 +409,7 @@ static void test_stats_and_config_errors(void **state)
     assert_int_equal(mdyn_gravcomp_init(NULL, &model, &bus, &cfg), MDYN_ERR_NULL);
     assert_int_equal(mdyn_gravcomp_step(NULL, 0), MDYN_ERR_NULL);
     assert_int_equal(mdyn_gravcomp_clear_fault(NULL, 0), MDYN_ERR_NULL);
-    assert_int_equal(mdyn_gravcomp_set_payload(NULL, 0, 0, NULL, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_gravcomp_set_payload(NULL, 0, MDYN_REAL_C(0.0), NULL, NULL), MDYN_ERR_NULL);
     model.n = 1; /* joint counts differ */
     assert_int_equal(mdyn_gravcomp_init(&gc, &model, &bus, &cfg), MDYN_ERR_BAD_ARG);
 }

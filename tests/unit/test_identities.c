@@ -44,9 +44,20 @@
 #if MDYN_SCALAR_IS_DOUBLE
 #define FD_H 1e-3
 #define TOL_FD 1e-8
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define FD_H 2e-2
 #define TOL_FD 5e-3
+#else
+/* Fixed point (Q16.16): every evaluation of M, P or fk is off by a step
+ * or two (1.5e-5 absolute) and q + h is rounded to a step, so the stencil
+ * carries noise ~ 1.5 * 2e-5 / h absolute, large against the lightest
+ * models' |M| |qd| ~ 0.1. h = 5e-2 balances it against the truncation
+ * (h qd up to 0.1 rad); the worst measured over the suites is 1.45e-2
+ * (8, power balance), then 1.17e-2 (5, skew of dM/dt - 2C), 2.6e-3 (6),
+ * 2.2e-3 (4), 1.1e-3 (11); it moves by 2x with h between 3e-2 and 1e-1,
+ * noise and not a trend. 3e-2 still fails any wrong term (O(1)). */
+#define FD_H 5e-2
+#define TOL_FD 3e-2
 #endif
 
 static mdyn_data g_data;
@@ -521,6 +532,16 @@ static void test_gravity_gradient(void **state)
 
 /* ---- 7. K = 1/2 qd^T M qd -------------------------------------------------- */
 
+/* Fixed point rounds K to absolute steps (1.5e-5 J), whatever its size: a
+ * one-joint model at low speed has K ~ 5e-4 J, off by one step (measured
+ * 1.5e-5 J, 3 % of K). Relative to at least 5e-2 J the worst measured is
+ * 3e-4 (1e-4 of K for the large K of 8 joints), against TU_TOL_TIGHT. */
+#if MDYN_SCALAR_IS_FIXED
+#define KE_FLOOR 5e-2
+#else
+#define KE_FLOOR 0.0
+#endif
+
 static void test_kinetic_energy(void **state)
 {
     (void)state;
@@ -538,8 +559,9 @@ static void test_kinetic_energy(void **state)
             for (int i = 0; i < n; ++i)
                 for (int j = 0; j < n; ++j)
                     k2 += 0.5 * TD(qd[i]) * Md[i * n + j] * TD(qd[j]);
-            /* M is PD so K > 0; relative to K (rounding only). */
-            double e = fabs(TD(K) - k2) / k2;
+            /* M is PD so K > 0; relative to K (rounding only), at least
+             * KE_FLOOR. */
+            double e = fabs(TD(K) - k2) / dmax(k2, KE_FLOOR);
             track(&worst, e);
             assert_true(e <= TU_TOL_TIGHT);
             /* Either output may be NULL. */
@@ -604,8 +626,13 @@ static void test_power_balance(void **state)
  * bounded drift of 2e-3. */
 #if MDYN_SCALAR_IS_DOUBLE
 #define TOL_RK4_ENERGY 1e-6
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 #define TOL_RK4_ENERGY 2e-3
+#else
+/* Fixed point: an RK4 increment dt qd ~ 1e-3 rad is rounded to a step
+ * (7.6e-6, ~1 % of it) 4 times per step, 1e4 steps; the worst drift,
+ * 3.95e-3 of |K0| + |P0|, is on the lightest model (0.27 J: 1e-3 J). */
+#define TOL_RK4_ENERGY 1e-2
 #endif
 
 static double simulate_drift(const mdyn_model *m, mdyn_integrator method, const mdyn_real *q0,
@@ -790,6 +817,17 @@ static double friction_ref(double viscous, double coulomb, double vc, double qd)
     return viscous * qd + coulomb * s;
 }
 
+/* Scale floor of the friction comparison (N m). Fixed point rounds F to
+ * an absolute step (1.5e-5 N m): with coulomb = 0 and |qd| of a few steps,
+ * viscous qd ~ 2e-6 N m rounds to 0 or to 1 step (relative error 1). The
+ * worst absolute error there is 7.4e-6 N m (half a step); relative to at
+ * least 2e-2 N m the worst measured is 3.7e-4. */
+#if MDYN_SCALAR_IS_FIXED
+#define FRICTION_FLOOR 2e-2
+#else
+#define FRICTION_FLOOR 1e-30
+#endif
+
 static void test_friction(void **state)
 {
     (void)state;
@@ -831,7 +869,7 @@ static void test_friction(void **state)
                 double ref = friction_ref(vis[i], cou[i], vc[i], TD(qd[i]));
                 /* Rounding relative to viscous |qd| + coulomb (the size of
                  * the terms); x = qd * (1/vc) carries one more rounding. */
-                double sc = dmax(vis[i] * fabs(TD(qd[i])) + cou[i], 1e-30);
+                double sc = dmax(vis[i] * fabs(TD(qd[i])) + cou[i], FRICTION_FLOOR);
                 double e = fabs(TD(F[i]) - ref) / sc;
                 double odd = fabs(TD(F[i]) + TD(Fm[i])) / sc;
                 track(&worst, e);

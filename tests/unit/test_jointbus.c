@@ -23,7 +23,12 @@
 
 #if MDYN_SCALAR_IS_DOUBLE
 #define TOL 1e-9
+#elif MDYN_SCALAR_IS_FLOAT
+#define TOL 5e-5
 #else
+/* Q16.16: measured at most 1.75e-5 (q of test_decode_mit: half a step from
+ * the MIT decode, halved by the gear, plus the offset 0.1 held as
+ * 6554 * 2^-16, 6.1e-6 off); about three steps. */
 #define TOL 5e-5
 #endif
 
@@ -35,10 +40,30 @@ static void expect_near(double got, double want, double tol, const char *what)
     }
 }
 
+/* Encoder increments per turn of the CiA 402 joints of these tests: the
+ * default (65536), or 256 in the fixed-point build (see joint()). */
+#if MDYN_SCALAR_IS_FIXED
+#define CIA_COUNTS_PER_TURN 256.0
+/* The scale 2 pi / 256 is held as 1608 steps, 3.2e-4 relative. */
+#define CIA_REL_TOL 5e-4
+#else
+#define CIA_COUNTS_PER_TURN 65536.0
+#define CIA_REL_TOL 0.0
+#endif
+
 static mdyn_can_joint_config joint(uint32_t proto, uint32_t node)
 {
     mdyn_can_joint_config c;
     assert_int_equal(mdyn_can_joint_config_default(&c, proto, node), MDYN_OK);
+#if MDYN_SCALAR_IS_FIXED
+    /* The fixed-point build refuses the default 16-bit encoder scale (6
+     * Q16.16 steps, mdyn_can_joint_config_check); these joints use 8 bits
+     * per turn, which it holds to 0.01 %. */
+    if (proto == MDYN_CAN_PROTO_CIA402) {
+        c.position_scale = MDYN_REAL_CE(2.0 * PI / CIA_COUNTS_PER_TURN);
+        c.velocity_scale = MDYN_REAL_CE(2.0 * PI / CIA_COUNTS_PER_TURN);
+    }
+#endif
     return c;
 }
 
@@ -50,52 +75,37 @@ static mdyn_can_joint_config joint(uint32_t proto, uint32_t node)
 static void test_conversions(void **state)
 {
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_ODRIVE, 1);
-    mdyn_real x = 0;
-    mdyn_real y = 0;
+    mdyn_real x = MDYN_REAL_C(0.0);
+    mdyn_real y = MDYN_REAL_C(0.0);
     int clamped = 7;
     int16_t pm = 0;
     (void)state;
-    c.gear_ratio = 2;
+    c.gear_ratio = MDYN_REAL_C(2.0);
     c.direction = -1;
     c.zero_offset = MDYN_REAL_C(0.1);
-    c.torque_limit = 5;
+    c.torque_limit = MDYN_REAL_C(5.0);
     assert_int_equal(mdyn_can_joint_config_check(&c), MDYN_OK);
     assert_int_equal(mdyn_can_joint_position_to_si(&c, MDYN_REAL_C(0.5), &x), MDYN_OK);
     expect_near(TD(x), -PI / 2 - 0.1, TOL, "q");
     assert_int_equal(mdyn_can_joint_position_from_si(&c, x, &y), MDYN_OK);
     expect_near(TD(y), 0.5, TOL, "raw p back");
-    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1, &x), MDYN_OK);
+    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, MDYN_REAL_C(1.0), &x), MDYN_OK);
     expect_near(TD(x), -PI, TOL, "qd");
     assert_int_equal(mdyn_can_joint_velocity_from_si(&c, x, &y), MDYN_OK);
     expect_near(TD(y), 1, TOL, "raw v back");
-    assert_int_equal(mdyn_can_joint_torque_command(&c, 3, &x, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_joint_torque_command(&c, MDYN_REAL_C(3.0), &x, &clamped), MDYN_OK);
     expect_near(TD(x), -1.5, TOL, "raw t");
     assert_int_equal(clamped, 0);
     assert_int_equal(mdyn_can_joint_torque_to_si(&c, x, &y), MDYN_OK);
     expect_near(TD(y), 3, TOL, "tau back");
-    assert_int_equal(mdyn_can_joint_torque_command(&c, 100, &x, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_joint_torque_command(&c, MDYN_REAL_C(100.0), &x, &clamped), MDYN_OK);
     expect_near(TD(x), -2.5, TOL, "clamped raw t");
     assert_int_equal(clamped, 1);
     assert_int_equal(mdyn_can_joint_torque_command(&c, tu_nan(), &x, NULL), MDYN_ERR_NONFINITE_TAU);
     assert_int_equal(mdyn_can_joint_position_to_si(&c, tu_inf(), &x), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_can_joint_velocity_from_si(&c, tu_nan(), &x), MDYN_ERR_NONFINITE_ARG);
     assert_int_equal(mdyn_can_joint_torque_from_si(&c, tu_nan(), &x), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_can_joint_torque_from_si(NULL, 1, &x), MDYN_ERR_NULL);
-#if MDYN_SCALAR_IS_DOUBLE
-    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1e308, &x), MDYN_ERR_NONFINITE_RESULT);
-#else
-    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1e38F, &x), MDYN_ERR_NONFINITE_RESULT);
-#endif
-    /* CiA 402: rated torque 2 Nm -> 1 per mille = 0.002 Nm. 0.5 Nm -> 250. */
-    c = joint(MDYN_CAN_PROTO_CIA402, 3);
-    c.rated_torque = 2;
-    assert_int_equal(mdyn_can_joint_torque_command(&c, MDYN_REAL_C(0.5), &x, NULL), MDYN_OK);
-    expect_near(TD(x), 250, 1e-3, "per mille");
-    assert_int_equal(mdyn_can_joint_torque_to_si(&c, 500, &x), MDYN_OK);
-    expect_near(TD(x), 1, TOL, "per mille to Nm");
-    /* 65536 increments per turn by default: 16384 increments = pi/2. */
-    assert_int_equal(mdyn_can_joint_position_to_si(&c, 16384, &x), MDYN_OK);
-    expect_near(TD(x), PI / 2, TOL, "increments");
+    assert_int_equal(mdyn_can_joint_torque_from_si(NULL, MDYN_REAL_C(1.0), &x), MDYN_ERR_NULL);
     /* Rounding to int16 per mille. */
     assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(249.5), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, 250);
@@ -104,13 +114,71 @@ static void test_conversions(void **state)
     assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(-0.4), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, 0);
     assert_int_equal(clamped, 0);
-    assert_int_equal(mdyn_can_round_i16(40000, &pm, &clamped), MDYN_OK);
+#if MDYN_SCALAR_IS_FIXED
+    /* 40000 is beyond Q16.16 (its rail, refused as non-finite): saturate
+     * from just above the int16 range instead. */
+    assert_int_equal(mdyn_can_round_i16(TR(32767.5), &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, 32767);
     assert_int_equal(clamped, 1);
-    assert_int_equal(mdyn_can_round_i16(-40000, &pm, &clamped), MDYN_OK);
+    assert_int_equal(mdyn_can_round_i16(MDYN_REAL_LOWEST, &pm, &clamped), MDYN_OK);
     assert_int_equal(pm, -32767);
+    assert_int_equal(clamped, 1);
+    assert_int_equal(mdyn_can_round_i16(TR(32767.0), &pm, &clamped), MDYN_OK);
+    assert_int_equal(pm, 32767);
+    assert_int_equal(clamped, 0);
+    assert_int_equal(mdyn_can_round_i16(TR(40000.0), &pm, &clamped), MDYN_ERR_NONFINITE_ARG);
+#else
+    assert_int_equal(mdyn_can_round_i16(TR(40000.0), &pm, &clamped), MDYN_OK);
+    assert_int_equal(pm, 32767);
+    assert_int_equal(clamped, 1);
+    assert_int_equal(mdyn_can_round_i16(TR(-40000.0), &pm, &clamped), MDYN_OK);
+    assert_int_equal(pm, -32767);
+#endif
     assert_int_equal(mdyn_can_round_i16(tu_nan(), &pm, NULL), MDYN_ERR_NONFINITE_ARG);
-    assert_int_equal(mdyn_can_round_i16(1, NULL, NULL), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_can_round_i16(MDYN_REAL_C(1.0), NULL, NULL), MDYN_ERR_NULL);
+}
+
+/* A finite raw value whose SI value overflows the type is refused. */
+static void test_conversion_overflow(void **state)
+{
+    mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_ODRIVE, 1);
+    mdyn_real x = MDYN_REAL_C(0.0);
+    (void)state;
+    c.gear_ratio = MDYN_REAL_C(2.0);
+    c.direction = -1;
+#if MDYN_SCALAR_IS_DOUBLE
+    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1e308, &x), MDYN_ERR_NONFINITE_RESULT);
+#elif MDYN_SCALAR_IS_FLOAT
+    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, 1e38F, &x), MDYN_ERR_NONFINITE_RESULT);
+#else
+    /* -2 pi * 30000 saturates; the division by the gear (2) brings the rail
+     * back to a finite -16384 (the true value is -94248 rad/s): the
+     * saturation must still be reported, not a wrong finite value. */
+    assert_int_equal(mdyn_can_joint_velocity_to_si(&c, MDYN_REAL_C(30000.0), &x),
+                     MDYN_ERR_NONFINITE_RESULT);
+    /* (30000 + 0.1) * 2 saturates before the division by 2 pi. */
+    c.zero_offset = MDYN_REAL_C(0.1);
+    assert_int_equal(mdyn_can_joint_position_from_si(&c, MDYN_REAL_C(30000.0), &x),
+                     MDYN_ERR_NONFINITE_RESULT);
+#endif
+}
+
+/* CiA 402 units: per mille of the rated torque, encoder increments. */
+static void test_conversions_cia402(void **state)
+{
+    mdyn_can_joint_config c;
+    mdyn_real x = MDYN_REAL_C(0.0);
+    (void)state;
+    /* CiA 402: rated torque 2 Nm -> 1 per mille = 0.002 Nm. 0.5 Nm -> 250. */
+    c = joint(MDYN_CAN_PROTO_CIA402, 3);
+    c.rated_torque = MDYN_REAL_C(2.0);
+    assert_int_equal(mdyn_can_joint_torque_command(&c, MDYN_REAL_C(0.5), &x, NULL), MDYN_OK);
+    expect_near(TD(x), 250, 1e-3, "per mille");
+    assert_int_equal(mdyn_can_joint_torque_to_si(&c, MDYN_REAL_C(500.0), &x), MDYN_OK);
+    expect_near(TD(x), 1, TOL, "per mille to Nm");
+    /* 65536 increments per turn by default: 16384 increments = pi/2. */
+    assert_int_equal(mdyn_can_joint_position_to_si(&c, MDYN_REAL_CE(CIA_COUNTS_PER_TURN / 4.0), &x), MDYN_OK);
+    expect_near(TD(x), PI / 2, TOL + (CIA_REL_TOL * PI / 2), "increments");
 }
 
 static void test_config_checks(void **state)
@@ -129,11 +197,11 @@ static void test_config_checks(void **state)
         assert_int_equal(mdyn_can_joint_config_check(&c), MDYN_ERR_CAN_BAD_CONFIG);                          \
     } while (0)
     BAD(MDYN_CAN_PROTO_MIT, 1, c.direction = 0);
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = 0);
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = MDYN_REAL_C(0.0));
     BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = tu_nan());
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.position_scale = -1);
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.velocity_scale = 0);
-    BAD(MDYN_CAN_PROTO_MIT, 1, c.torque_limit = 0);
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.position_scale = MDYN_REAL_C(-1.0));
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.velocity_scale = MDYN_REAL_C(0.0));
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.torque_limit = MDYN_REAL_C(0.0));
     BAD(MDYN_CAN_PROTO_MIT, 1, c.zero_offset = tu_inf());
     BAD(MDYN_CAN_PROTO_MIT, 1, c.stale_after_us = 0);
     BAD(MDYN_CAN_PROTO_MIT, 0, (void)0);
@@ -145,7 +213,7 @@ static void test_config_checks(void **state)
     BAD(MDYN_CAN_PROTO_ODRIVE, 64, (void)0);
     BAD(MDYN_CAN_PROTO_CIA402, 0, (void)0);
     BAD(MDYN_CAN_PROTO_CIA402, 128, (void)0);
-    BAD(MDYN_CAN_PROTO_CIA402, 1, c.rated_torque = 0);
+    BAD(MDYN_CAN_PROTO_CIA402, 1, c.rated_torque = MDYN_REAL_C(0.0));
     BAD(MDYN_CAN_PROTO_CIA402, 1, c.cia402_mode = 8);
 #undef BAD
     c = joint(MDYN_CAN_PROTO_MIT_DAMIAO, 0x7F1);
@@ -237,14 +305,14 @@ static void rig_mixed(rig *r)
 {
     test_transport_init(&r->tt);
     r->cfg[0] = mit(1, 0);
-    r->cfg[0].gear_ratio = 2;
+    r->cfg[0].gear_ratio = MDYN_REAL_C(2.0);
     r->cfg[0].direction = -1;
     r->cfg[0].zero_offset = MDYN_REAL_C(0.1);
-    r->cfg[0].torque_limit = 5;
+    r->cfg[0].torque_limit = MDYN_REAL_C(5.0);
     r->cfg[1] = mit(2, 0);
-    r->cfg[1].torque_limit = 100;
+    r->cfg[1].torque_limit = MDYN_REAL_C(100.0);
     r->cfg[2] = joint(MDYN_CAN_PROTO_ODRIVE, 5);
-    r->cfg[2].torque_limit = 10;
+    r->cfg[2].torque_limit = MDYN_REAL_C(10.0);
     r->cfg[3] = damiao(3, 0x13);
     assert_int_equal(mdyn_jointbus_init(&r->bus, r->cfg, 4, &r->tt.iface), MDYN_OK);
 }
@@ -442,7 +510,7 @@ static void test_poll(void **state)
         assert_int_equal(mdyn_jointbus_init(&offline, r.cfg, 4, NULL), MDYN_OK);
         assert_int_equal(mdyn_jointbus_poll(&offline, 0, 1), MDYN_ERR_NULL);
         assert_int_equal(mdyn_jointbus_handle_frame(&offline, &f, 1), 0); /* decoding works offline */
-        assert_int_equal(mdyn_jointbus_send_torque(&offline, 0, 1), MDYN_ERR_NULL);
+        assert_int_equal(mdyn_jointbus_send_torque(&offline, 0, MDYN_REAL_C(1.0)), MDYN_ERR_NULL);
     }
 }
 
@@ -475,7 +543,9 @@ static void test_staleness(void **state)
     }
 }
 
-/* CiA 402 freshness needs an operational heartbeat within its timeout. */
+/* CiA 402 freshness needs an operational heartbeat within its timeout.
+ * TPDO1: statusword 0x0237 (operation enabled), position 123456 = 0x0001E240
+ * increments. */
 static void test_cia402_heartbeat(void **state)
 {
     static const uint8_t t1[6] = {0x37, 0x02, 0x40, 0xE2, 0x01, 0x00};
@@ -483,12 +553,38 @@ static void test_cia402_heartbeat(void **state)
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
     mdyn_can_frame f;
+    double q;
+    double q_want = 123456.0 * 2 * PI / CIA_COUNTS_PER_TURN;
     (void)state;
     test_transport_init(&tt);
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     f = tc_frame(0x183, 6, t1);
+#if MDYN_SCALAR_IS_FIXED
+    /* The known limitation of the Q16.16 build: a count is converted with
+     * mdyn_real_from_long, which saturates beyond +-32767, so the whole
+     * TPDO is refused as a bad value: neither the position nor the
+     * statusword is stored. +-32767 increments pass, +-32768 do not. */
+    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), MDYN_ERR_CAN_BAD_VALUE);
+    assert_int_equal(bus.counters.bad_value, 1);
+    assert_int_equal(bus.joint[0].feedback_count, 0);
+    assert_int_equal(bus.joint[0].have & (MDYN_JOINT_HAVE_POSITION | MDYN_JOINT_HAVE_STATUS), 0);
+    f.data[2] = 0x00; /* -32768 = 0xFFFF8000 */
+    f.data[3] = 0x80;
+    f.data[4] = 0xFF;
+    f.data[5] = 0xFF;
+    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), MDYN_ERR_CAN_BAD_VALUE);
+    f.data[2] = 0x01; /* -32767 = 0xFFFF8001 */
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
-    expect_near(TD(bus.joint[0].position), 123456.0 * 2 * PI / 65536, 1e-9 * 123456 + TOL, "q");
+    assert_int_equal(bus.joint[0].feedback_count, 1);
+    assert_int_equal(bus.joint[0].have & MDYN_JOINT_HAVE_POSITION, MDYN_JOINT_HAVE_POSITION);
+    f.data[2] = 0x39; /* 12345 = 0x3039 */
+    f.data[3] = 0x30;
+    f.data[4] = 0x00;
+    f.data[5] = 0x00;
+    q_want = 12345.0 * 2 * PI / CIA_COUNTS_PER_TURN;
+#endif
+    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
+    q = TD(bus.joint[0].position); /* checked last: the heartbeat does not depend on it */
     assert_int_equal(bus.joint[0].drive_state, MDYN_CIA402_STATE_OPERATION_ENABLED);
     assert_int_equal(mdyn_jointbus_is_fresh(&bus, 0, 1000), 0); /* no heartbeat yet */
     f = tc_frame(0x703, 1, (const uint8_t[]){0x7F});
@@ -504,6 +600,7 @@ static void test_cia402_heartbeat(void **state)
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1), 0);
     assert_int_equal(bus.joint[0].emcy_code, 0x2310);
     assert_int_equal(bus.counters.emcy, 1);
+    expect_near(q, q_want, 1e-9 * 123456 + TOL + (CIA_REL_TOL * fabs(q_want)), "q");
 }
 
 /* --------------------------------------------------------- commands -- */
@@ -524,8 +621,8 @@ static void test_send_torques(void **state)
     static const uint8_t w2[4] = {0x00, 0x00, 0xC0, 0x3F};
     static const uint8_t w3[8] = {0x7F, 0xFF, 0x7F, 0xF0, 0x00, 0x00, 0x07, 0xFF};
     rig r;
-    const mdyn_real tau[4] = {-3, 3, MDYN_REAL_C(1.5), 0};
-    mdyn_real bad[4] = {0, 0, 0, 0};
+    const mdyn_real tau[4] = {MDYN_REAL_C(-3.0), MDYN_REAL_C(3.0), MDYN_REAL_C(1.5), MDYN_REAL_C(0.0)};
+    mdyn_real bad[4] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     (void)state;
     rig_mixed(&r);
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, tau), MDYN_OK);
@@ -539,16 +636,16 @@ static void test_send_torques(void **state)
     /* A NaN anywhere: nothing at all is sent. */
     bad[2] = tu_nan();
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_ERR_NONFINITE_TAU);
-    bad[2] = 0;
-    bad[0] = -tu_inf();
+    bad[2] = MDYN_REAL_C(0.0);
+    bad[0] = tu_neg_inf();
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_ERR_NONFINITE_TAU);
     assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 1, tu_nan()), MDYN_ERR_NONFINITE_TAU);
     assert_int_equal(r.tt.n_sent, 4);
     assert_int_equal(r.bus.counters.nonfinite_commands, 3);
     /* Clamping: joint 0 limit 5 Nm (raw 2.5); joint 1 limit 100 but T range 18. */
-    bad[0] = 50;
-    bad[1] = 50;
-    bad[2] = 0;
+    bad[0] = MDYN_REAL_C(50.0);
+    bad[1] = MDYN_REAL_C(50.0);
+    bad[2] = MDYN_REAL_C(0.0);
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, bad), MDYN_OK);
     assert_int_equal(r.bus.counters.clamped_commands, 2);
     assert_int_equal(test_transport_sent(&r.tt, 5)->data[6] & 0x0F, 0x0F); /* joint 1 at T max: 0xFFF */
@@ -558,8 +655,8 @@ static void test_send_torques(void **state)
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, tau), MDYN_ERR_CAN_TX_FULL);
     assert_int_equal(r.bus.counters.tx_failures, 1);
     assert_int_equal(r.tt.n_sent, 8 + 3);
-    assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 4, 0), MDYN_ERR_BAD_INDEX);
-    assert_int_equal(mdyn_jointbus_send_torque(NULL, 0, 0), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_jointbus_send_torque(&r.bus, 4, MDYN_REAL_C(0.0)), MDYN_ERR_BAD_INDEX);
+    assert_int_equal(mdyn_jointbus_send_torque(NULL, 0, MDYN_REAL_C(0.0)), MDYN_ERR_NULL);
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, NULL), MDYN_ERR_NULL);
 }
 
@@ -570,7 +667,7 @@ static void test_send_safe(void **state)
 {
     rig r;
     rig zero;
-    const mdyn_real zeros[4] = {0, 0, 0, 0};
+    const mdyn_real zeros[4] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     mdyn_mit_command cmd;
     int k;
     (void)state;
@@ -596,7 +693,7 @@ static void test_send_safe(void **state)
     /* Damping 0: exactly the frames of zero torques. */
     rig_mixed(&zero);
     assert_int_equal(mdyn_jointbus_send_torques(&zero.bus, zeros), MDYN_OK);
-    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, 0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, MDYN_REAL_C(0.0)), MDYN_OK);
     for (k = 0; k < 4; ++k) {
         const mdyn_can_frame *want = test_transport_sent(&zero.tt, k);
         tc_expect_frame(test_transport_sent(&r.tt, 4 + k), want->id, want->flags, want->len, want->data, "damping 0");
@@ -605,10 +702,10 @@ static void test_send_safe(void **state)
     assert_int_equal(mdyn_jointbus_send_safe(&r.bus, MDYN_REAL_C(-1.0)), MDYN_ERR_BAD_ARG);
     assert_int_equal(mdyn_jointbus_send_safe(&r.bus, tu_nan()), MDYN_ERR_BAD_ARG);
     assert_int_equal(r.tt.n_sent, 8);
-    assert_int_equal(mdyn_jointbus_send_safe(NULL, 0), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_jointbus_send_safe(NULL, MDYN_REAL_C(0.0)), MDYN_ERR_NULL);
     /* A failed send is counted and returned; the others still go out. */
     test_transport_fail_send(&r.tt, 1, MDYN_ERR_CAN_TX_FULL);
-    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, 1), MDYN_ERR_CAN_TX_FULL);
+    assert_int_equal(mdyn_jointbus_send_safe(&r.bus, MDYN_REAL_C(1.0)), MDYN_ERR_CAN_TX_FULL);
     assert_int_equal(r.tt.n_sent, 11);
     assert_int_equal(r.bus.counters.tx_failures, 1);
     /* The clock: the transport's, or the fallback without one. */
@@ -624,7 +721,7 @@ static void test_send_safe_cia402(void **state)
     mdyn_can_joint_config c = joint(MDYN_CAN_PROTO_CIA402, 3);
     mdyn_jointbus bus;
     (void)state;
-    c.rated_torque = 2;
+    c.rated_torque = MDYN_REAL_C(2.0);
     test_transport_init(&tt);
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_jointbus_send_safe(&bus, MDYN_REAL_C(1.0)), MDYN_OK);
@@ -635,7 +732,7 @@ static void test_send_safe_cia402(void **state)
     assert_int_equal(test_transport_sent(&tt, 1)->id, 0x080u);
     /* Without a transport nothing can go out: an error, not silence. */
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, NULL), MDYN_OK);
-    assert_int_equal(mdyn_jointbus_send_safe(&bus, 0), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_jointbus_send_safe(&bus, MDYN_REAL_C(0.0)), MDYN_ERR_NULL);
 }
 
 /* CiA 402: rated 2 Nm, tau 0.5 Nm -> 0.5 / 0.002 = 250 per mille = 0x00FA;
@@ -649,7 +746,7 @@ static void test_send_cia402(void **state)
     mdyn_jointbus bus;
     const mdyn_real tau[1] = {MDYN_REAL_C(0.5)};
     (void)state;
-    c.rated_torque = 2;
+    c.rated_torque = MDYN_REAL_C(2.0);
     test_transport_init(&tt);
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     assert_int_equal(mdyn_jointbus_send_torques(&bus, tau), MDYN_OK);
@@ -885,7 +982,7 @@ static void test_sequence_cia402(void **state)
     assert_int_equal(cw[4], 0x0F);
     assert_int_equal(mdyn_jointbus_is_fresh(&bus, 0, t), 1);
     /* Torque commands now carry "enable operation". */
-    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, 0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, MDYN_REAL_C(0.0)), MDYN_OK);
     assert_int_equal(test_transport_sent(&tt, tt.n_sent - 1)->data[0], 0x0F);
     /* Disable: shutdown, and the drive reports ready to switch on. */
     assert_int_equal(mdyn_jointbus_disable(&bus, 0, t), MDYN_OK);
@@ -908,7 +1005,8 @@ static void test_sequence_cia402(void **state)
     }
     assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
     d.sw = 0x0208;
-    assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[]){0}), MDYN_OK); /* drive answers */
+    /* drive answers */
+    assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[]){MDYN_REAL_C(0.0)}), MDYN_OK);
     d.sw = 0x0208;
     {
         mdyn_can_frame f;
@@ -925,7 +1023,8 @@ static void test_sequence_cia402(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_conversions),      cmocka_unit_test(test_config_checks),
+        cmocka_unit_test(test_conversions),      cmocka_unit_test(test_conversion_overflow),
+        cmocka_unit_test(test_conversions_cia402), cmocka_unit_test(test_config_checks),
         cmocka_unit_test(test_init_checks),      cmocka_unit_test(test_decode_mit),
         cmocka_unit_test(test_decode_odrive),    cmocka_unit_test(test_id_filtering),
         cmocka_unit_test(test_counters),         cmocka_unit_test(test_poll),

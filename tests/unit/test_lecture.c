@@ -12,7 +12,8 @@
  *           measured worst 1e-5 and 4.7e-5. The references are computed in double from
  *           the float-rounded parameters and states, so the float error is
  *           float rounding inside mdyn, amplified by cond(M) for
- *           forward dynamics.
+ *           forward dynamics;
+ *   fixed:  see LEC_TOL_RAND below (quantisation is absolute).
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -29,6 +30,19 @@
 #if MDYN_SCALAR_IS_DOUBLE
 #define LEC_TOL 1e-12
 #define LEC_TOL_FD 1e-12
+#elif MDYN_SCALAR_IS_FIXED
+/* fixed (Q16.16, step 1.5e-5 absolute): the worked poses 2e-5 (measured
+ * 3.8e-6, LEC_TOL; 9.3e-7 for forward dynamics, LEC_TOL_FD). */
+#define LEC_TOL 2e-5
+#define LEC_TOL_FD 2e-5
+/* The random states: a quantisation error is absolute, so where a result
+ * cancels to nearly zero its error against the floor (1e-3 of the scale,
+ * LEC_FLOOR_FRAC) is a few steps over a floor as small as 3e-4: 5e-3
+ * (measured 2.5e-3, the potential energy of a light short arm; 5.9e-4 for
+ * RNEA). Forward dynamics multiplies the torque quantisation by cond(M):
+ * 1e-2 (measured 4.9e-3). */
+#define LEC_TOL_RAND 5e-3
+#define LEC_TOL_FD_RAND 1e-2
 #else
 /* float: eps = 6e-8; a few hundred eps covers the O(10) roundings of each
  * output times cond(M) of these arms. */
@@ -37,6 +51,11 @@
 /* Forward dynamics solves with M, so its float error is the torque rounding
  * times cond(M); 4 times the general one. */
 #define LEC_TOL_FD 2e-4
+#endif
+#ifndef LEC_TOL_RAND
+/* Floating point: the random states share the tolerances of the poses. */
+#define LEC_TOL_RAND LEC_TOL
+#define LEC_TOL_FD_RAND LEC_TOL_FD
 #endif
 
 /* Below this magnitude (in units of the quantity's natural scale, see
@@ -378,11 +397,11 @@ static void check_state(const arm_params *p, worst_errs *w)
 
     /* Inverse dynamics (24): tau = M qdd + C qd + G. */
     assert_int_equal(mdyn_rnea(&lec_model, &lec_data, q, qd, qdd, NULL, out), MDYN_OK);
-    check_close("rnea", out, tau_r, 2, tfloor, LEC_TOL, &w->rnea);
+    check_close("rnea", out, tau_r, 2, tfloor, LEC_TOL_RAND, &w->rnea);
 
     /* Mass matrix (23). */
     assert_int_equal(mdyn_mass_matrix(&lec_model, &lec_mdata, q, M), MDYN_OK);
-    check_close("mass matrix", M, Mr, 4, LEC_FLOOR_FRAC * is, LEC_TOL, &w->mass);
+    check_close("mass matrix", M, Mr, 4, LEC_FLOOR_FRAC * is, LEC_TOL_RAND, &w->mass);
 
     /* Forward dynamics (26) inverts (24): qdd = M^-1 (tau - C qd - G). The
      * torque is the one that produces the random qdd; the reference qdd is
@@ -394,17 +413,17 @@ static void check_state(const arm_params *p, worst_errs *w)
         solve2(Mr, rhs, qdd_ref);
         assert_int_equal(
             mdyn_forward_dynamics(&lec_model, &lec_fdata, q, qd, tau_in, NULL, out), MDYN_OK);
-        check_close("forward dynamics", out, qdd_ref, 2, LEC_FLOOR_FRAC * 5.0, LEC_TOL_FD,
+        check_close("forward dynamics", out, qdd_ref, 2, LEC_FLOOR_FRAC * 5.0, LEC_TOL_FD_RAND,
                     &w->fd);
     }
 
     /* Gravity load G. */
     assert_int_equal(mdyn_gravity(&lec_model, &lec_data, q, out), MDYN_OK);
-    check_close("gravity", out, Gr, 2, LEC_FLOOR_FRAC * gs, LEC_TOL, &w->grav);
+    check_close("gravity", out, Gr, 2, LEC_FLOOR_FRAC * gs, LEC_TOL_RAND, &w->grav);
 
     /* Bias C qd + G. */
     assert_int_equal(mdyn_bias(&lec_model, &lec_data, q, qd, out), MDYN_OK);
-    check_close("bias", out, bias_r, 2, LEC_FLOOR_FRAC * (gs + 9.0 * is), LEC_TOL, &w->bias);
+    check_close("bias", out, bias_r, 2, LEC_FLOOR_FRAC * (gs + 9.0 * is), LEC_TOL_RAND, &w->bias);
 
     /* Coriolis matrix: C qd must match (23); the matrices themselves need
      * not be equal (C is not unique), so only measure their difference.
@@ -423,7 +442,7 @@ static void check_state(const arm_params *p, worst_errs *w)
             /* Rounding the product back to mdyn_real adds half an ulp, far
              * below the tolerance. */
             check_close("coriolis matrix C qd", Cmq_r, Cq, 2, LEC_FLOOR_FRAC * 9.0 * is,
-                        LEC_TOL, &w->cqd);
+                        LEC_TOL_RAND, &w->cqd);
         }
         ref_mass_dot(p, qr, qdr, Md);
         for (int i = 0; i < 2; ++i)
@@ -435,7 +454,7 @@ static void check_state(const arm_params *p, worst_errs *w)
         {
             double e = tu_rel_err_d(symr, zero4, 4, 1.0) / (is * 3.0);
             if (e > w->skew) w->skew = e;
-            if (!(e <= LEC_TOL)) {
+            if (!(e <= LEC_TOL_RAND)) {
                 print_error("dM/dt - 2C not skew: %.3e (q %.17g %.17g qd %.17g %.17g)\n", e,
                             qr[0], qr[1], qdr[0], qdr[1]);
                 fail();
@@ -450,14 +469,14 @@ static void check_state(const arm_params *p, worst_errs *w)
     /* Energies (14)-(15) and (12)-(13), or (29)-(34). */
     ref_energy(p, qr, qdr, &Kr, &Pr);
     assert_int_equal(mdyn_energy(&lec_model, &lec_data, q, qd, &K, &P), MDYN_OK);
-    check_close("kinetic energy", &K, &Kr, 1, LEC_FLOOR_FRAC * 9.0 * is, LEC_TOL, &w->kin);
-    check_close("potential energy", &P, &Pr, 1, LEC_FLOOR_FRAC * gs, LEC_TOL, &w->pot);
+    check_close("kinetic energy", &K, &Kr, 1, LEC_FLOOR_FRAC * 9.0 * is, LEC_TOL_RAND, &w->kin);
+    check_close("potential energy", &P, &Pr, 1, LEC_FLOOR_FRAC * gs, LEC_TOL_RAND, &w->pot);
     /* K = 1/2 qd^T M qd with the closed-form M: ties (15)/(29) to (23). */
     {
         double Mqd[2];
         matvec2(Mr, qdr, Mqd);
         const double K2 = 0.5 * (qdr[0] * Mqd[0] + qdr[1] * Mqd[1]);
-        check_close("kinetic energy vs M", &K, &K2, 1, LEC_FLOOR_FRAC * 9.0 * is, LEC_TOL,
+        check_close("kinetic energy vs M", &K, &K2, 1, LEC_FLOOR_FRAC * 9.0 * is, LEC_TOL_RAND,
                     &w->kin);
     }
 }
@@ -480,7 +499,7 @@ static void run_closed_form(int distributed, uint64_t seed)
     print_message("  coriolis C qd %.3e  skew(dM/dt - 2C) %.3e  kinetic %.3e  potential %.3e\n",
                   w.cqd, w.skew, w.kin, w.pot);
     print_message("  coriolis matrix vs closed-form C (not asserted): %.3e -> %s\n", w.cmat,
-                  (w.cmat <= LEC_TOL) ? "equal" : "DIFFERENT");
+                  (w.cmat <= LEC_TOL_RAND) ? "equal" : "DIFFERENT");
 }
 
 /* Section 1.1 / eq. (22)-(23), general m1, m2, l1, l2, g. */
@@ -517,7 +536,7 @@ static void test_distributed_horizontal(void **state)
     check_close("distributed q = 0 mass matrix", M, M_ref, 4, 1e-300, LEC_TOL, &worst);
     assert_int_equal(mdyn_energy(&lec_model, &lec_data, q, qd, &K, &P), MDYN_OK);
     /* Both energies are exactly zero here; allow rounding of O(10) N m. */
-    assert_true(fabs((double)K) <= LEC_TOL && fabs((double)P) <= 10.0 * LEC_TOL);
+    assert_true(fabs(TD(K)) <= LEC_TOL && fabs(TD(P)) <= 10.0 * LEC_TOL);
     print_message("distributed q = 0: worst rel err %.3e\n", worst);
 }
 

@@ -26,19 +26,39 @@
 #define NORM_TOL 2e-15
 /* DH forward kinematics over a 4-joint chain against the hand product. */
 #define DH_TOL 1e-12
-#else
+#elif MDYN_SCALAR_IS_FLOAT
 /* float: eps = 6e-8; the same operations in float against double. */
 #define ROUND_TOL 2e-6
 #define NORM_TOL 5e-7
 #define DH_TOL 5e-6
+#else
+/* fixed: one step is 1.5e-5 absolute, and the errors below are relative to
+ * values of 0.2 .. 3. ROUND_TOL 3e-4 (measured worst 1.5e-4: the body of an
+ * inertia re-expressed in another frame against the body of the rounded
+ * hand result, with a link mass of 0.21; 7.3e-5 for the stored parameters,
+ * 6.2e-5 for rpy orthonormality). NORM_TOL 4e-5 (measured 1.2e-5, about one
+ * step on |a|^2). DH_TOL 4e-4 (measured 1.3e-4, four chained link frames). */
+#define ROUND_TOL 3e-4
+#define NORM_TOL 4e-5
+#define DH_TOL 4e-4
 #endif
 
 #define PI 3.14159265358979323846
 
-static const mdyn_real ident[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-static const mdyn_real zero3[3] = {0, 0, 0};
-static const mdyn_real zero6[6] = {0, 0, 0, 0, 0, 0};
-static const mdyn_real axis_z[3] = {0, 0, 1};
+/* A tiny Coulomb smoothing velocity. Fixed point: 1e-6 rounds to zero and
+ * 1 / v must stay below the range (32768), so 1e-4 (7 steps). */
+#if MDYN_SCALAR_IS_FIXED
+#define TINY_VEL MDYN_REAL_C(1e-4)
+#else
+#define TINY_VEL MDYN_REAL_C(1e-6)
+#endif
+
+#define C0 MDYN_REAL_C(0.0)
+#define C1 MDYN_REAL_C(1.0)
+static const mdyn_real ident[9] = {C1, C0, C0, C0, C1, C0, C0, C0, C1};
+static const mdyn_real zero3[3] = {C0, C0, C0};
+static const mdyn_real zero6[6] = {C0, C0, C0, C0, C0, C0};
+static const mdyn_real axis_z[3] = {C0, C0, C1};
 
 /* Fails with the measured value when err > tol (NaN fails too). */
 #define ASSERT_LE(err, tol)                                                            \
@@ -293,9 +313,9 @@ static void test_init_defaults(void **state)
     memset(&m, 0x5a, sizeof m); /* init must not depend on prior contents */
     mdyn_model_init(&m);
     assert_int_equal(m.n, 0);
-    assert_true(m.gravity[0] == MDYN_REAL_C(0.0));
-    assert_true(m.gravity[1] == MDYN_REAL_C(0.0));
-    assert_true(m.gravity[2] == MDYN_REAL_C(-9.81));
+    assert_true(mdyn_eq(m.gravity[0], MDYN_REAL_C(0.0)));
+    assert_true(mdyn_eq(m.gravity[1], MDYN_REAL_C(0.0)));
+    assert_true(mdyn_eq(m.gravity[2], MDYN_REAL_C(-9.81)));
     assert_int_equal(mdyn_model_check(&m), MDYN_OK);
 }
 
@@ -321,25 +341,25 @@ static void test_add_joint_indices_and_defaults(void **state)
         assert_int_equal(j->axis_code, MDYN_AXIS_Z);
         ASSERT_LE(max_abs_diff(j->rot, Rd, 9), ROUND_TOL);
         ASSERT_LE(max_abs_diff(j->pos, pd, 3), ROUND_TOL);
-        assert_true(j->axis[0] == 0 && j->axis[1] == 0 && j->axis[2] == 1);
+        assert_true(mdyn_eq(j->axis[0], C0) && mdyn_eq(j->axis[1], C0) && mdyn_eq(j->axis[2], C1));
         /* "zero inertia, no armature, no friction and no limits until set" */
         mdyn_real a10[10];
         inertia_to_array(&j->link, a10);
-        for (int k = 0; k < 10; ++k) assert_true(a10[k] == 0);
+        for (int k = 0; k < 10; ++k) assert_true(mdyn_eq(a10[k], C0));
         inertia_to_array(&j->payload, a10);
-        for (int k = 0; k < 10; ++k) assert_true(a10[k] == 0);
+        for (int k = 0; k < 10; ++k) assert_true(mdyn_eq(a10[k], C0));
         body_to_array(&j->body, a10);
-        for (int k = 0; k < 10; ++k) assert_true(a10[k] == 0);
-        assert_true(j->armature == 0);
-        assert_true(j->viscous == 0);
-        assert_true(j->coulomb == 0);
+        for (int k = 0; k < 10; ++k) assert_true(mdyn_eq(a10[k], C0));
+        assert_true(mdyn_eq(j->armature, C0));
+        assert_true(mdyn_eq(j->viscous, C0));
+        assert_true(mdyn_eq(j->coulomb, C0));
         /* coulomb_rate holds 1 / coulomb_velocity */
-        ASSERT_LE(fabs(TD(j->coulomb_rate) * (double)MDYN_DEFAULT_COULOMB_VELOCITY - 1.0),
+        ASSERT_LE(fabs(TD(j->coulomb_rate) * TD(MDYN_DEFAULT_COULOMB_VELOCITY) - 1.0),
                   ROUND_TOL);
-        assert_true(j->q_min == -MDYN_NO_LIMIT);
-        assert_true(j->q_max == MDYN_NO_LIMIT);
-        assert_true(j->qd_max == MDYN_NO_LIMIT);
-        assert_true(j->tau_max == MDYN_NO_LIMIT);
+        assert_true(mdyn_eq(j->q_min, MDYN_NO_LOWER_LIMIT));
+        assert_true(mdyn_eq(j->q_max, MDYN_NO_LIMIT));
+        assert_true(mdyn_eq(j->qd_max, MDYN_NO_LIMIT));
+        assert_true(mdyn_eq(j->tau_max, MDYN_NO_LIMIT));
     }
     assert_int_equal(mdyn_model_check(&m), MDYN_OK);
 }
@@ -350,14 +370,14 @@ static void test_axis_codes(void **state)
         mdyn_real a[3];
         mdyn_axis_code code;
     } cases[] = {
-        {{1, 0, 0}, MDYN_AXIS_X},
-        {{0, 1, 0}, MDYN_AXIS_Y},
-        {{0, 0, 1}, MDYN_AXIS_Z},
-        {{-1, 0, 0}, MDYN_AXIS_NEG_X},
-        {{0, -1, 0}, MDYN_AXIS_NEG_Y},
-        {{0, 0, -1}, MDYN_AXIS_NEG_Z},
-        {{MDYN_REAL_C(0.6), 0, MDYN_REAL_C(0.8)}, MDYN_AXIS_GENERAL},
-        {{0, MDYN_REAL_C(-0.6), MDYN_REAL_C(0.8)}, MDYN_AXIS_GENERAL},
+        {{C1, C0, C0}, MDYN_AXIS_X},
+        {{C0, C1, C0}, MDYN_AXIS_Y},
+        {{C0, C0, C1}, MDYN_AXIS_Z},
+        {{MDYN_REAL_C(-1.0), C0, C0}, MDYN_AXIS_NEG_X},
+        {{C0, MDYN_REAL_C(-1.0), C0}, MDYN_AXIS_NEG_Y},
+        {{C0, C0, MDYN_REAL_C(-1.0)}, MDYN_AXIS_NEG_Z},
+        {{MDYN_REAL_C(0.6), C0, MDYN_REAL_C(0.8)}, MDYN_AXIS_GENERAL},
+        {{C0, MDYN_REAL_C(-0.6), MDYN_REAL_C(0.8)}, MDYN_AXIS_GENERAL},
         {{MDYN_REAL_C(0.48), MDYN_REAL_C(0.6), MDYN_REAL_C(-0.64)}, MDYN_AXIS_GENERAL},
     };
     static mdyn_model m;
@@ -387,7 +407,7 @@ static void test_axis_renormalised(void **state)
     static const double dirs[4][3] = {
         {0.48, 0.6, -0.64}, {0.0, 0.6, -0.8}, {1.0, 0.0, 0.0}, {0.0, 0.0, -1.0}};
     /* |s u|^2 - 1 = +-MDYN_AXIS_TOL / 2: inside the tolerance. */
-    const double scales[2] = {1.0 + (double)MDYN_AXIS_TOL / 4.0, 1.0 - (double)MDYN_AXIS_TOL / 4.0};
+    const double scales[2] = {1.0 + TD(MDYN_AXIS_TOL) / 4.0, 1.0 - TD(MDYN_AXIS_TOL) / 4.0};
     static mdyn_model m;
     double worst_n = 0.0, worst_d = 0.0;
     (void)state;
@@ -423,11 +443,11 @@ static void test_set_link_inertia(void **state)
         mdyn_real mass, com[3], in[6], got[10];
         double cd[3], id[6], ref[10];
         tu_random_inertia(&mass, com, in);
-        if (t == 5) mass = 0; /* massless link with zero inertia */
+        if (t == 5) mass = C0; /* massless link with zero inertia */
         if (t == 5) memcpy(in, zero6, sizeof in);
         assert_int_equal(mdyn_model_set_link_inertia(&m, j, mass, com, in), MDYN_OK);
         /* the link's own parameters are stored as given */
-        assert_true(m.joint[j].link.mass == mass);
+        assert_true(mdyn_eq(m.joint[j].link.mass, mass));
         assert_memory_equal(m.joint[j].link.com, com, sizeof com);
         assert_memory_equal(m.joint[j].link.inertia, in, sizeof in);
         to_d(com, cd, 3);
@@ -471,9 +491,9 @@ static void test_rpy_to_matrix(void **state)
         ASSERT_LE(worst_update(&worst_o, o), ROUND_TOL);
     }
     /* Convention spot checks: yaw maps x to y, roll maps y to z. */
-    assert_int_equal(mdyn_rpy_to_matrix(0, 0, TR(PI / 2), R), MDYN_OK);
+    assert_int_equal(mdyn_rpy_to_matrix(C0, C0, TR(PI / 2), R), MDYN_OK);
     ASSERT_LE(fabs(TD(R[3]) - 1.0) + fabs(TD(R[0])) + fabs(TD(R[6])), ROUND_TOL);
-    assert_int_equal(mdyn_rpy_to_matrix(TR(PI / 2), 0, 0, R), MDYN_OK);
+    assert_int_equal(mdyn_rpy_to_matrix(TR(PI / 2), C0, C0, R), MDYN_OK);
     ASSERT_LE(fabs(TD(R[7]) - 1.0) + fabs(TD(R[1])) + fabs(TD(R[4])), ROUND_TOL);
     print_message("    rpy: worst entry err %.3e, worst orthonormality %.3e\n", worst, worst_o);
 }
@@ -564,7 +584,7 @@ static void test_merge_fixed_body(void **state)
         memcpy(&b, &a, sizeof a);
         int j = t % 2;
         if (t == 3) /* merging into a massless link */
-            assert_int_equal(mdyn_model_set_link_inertia(&a, j, 0, zero3, zero6), MDYN_OK);
+            assert_int_equal(mdyn_model_set_link_inertia(&a, j, C0, zero3, zero6), MDYN_OK);
         random_pose(R, p);
         tu_random_inertia(&mass, com, in);
         link_d(&a, j, &m1, c1, I1);
@@ -629,7 +649,7 @@ static void test_merge_fixed_body(void **state)
         tu_random_model(&a, 2, 0, 0);
         memcpy(&b, &a, sizeof a);
         random_pose(R, p);
-        assert_int_equal(mdyn_model_merge_fixed_body(&a, 0, R, p, 0, zero3, zero6), MDYN_OK);
+        assert_int_equal(mdyn_model_merge_fixed_body(&a, 0, R, p, C0, zero3, zero6), MDYN_OK);
         inertia_to_array(&a.joint[0].link, got);
         inertia_to_array(&b.joint[0].link, ref);
         ASSERT_LE(tu_rel_err(got, ref, 10, 1e-12), ROUND_TOL);
@@ -637,9 +657,9 @@ static void test_merge_fixed_body(void **state)
         body_to_array(&b.joint[0].body, ref);
         ASSERT_LE(tu_rel_err(got, ref, 10, 1e-12), ROUND_TOL);
         /* ... also on a massless link: no 0/0 */
-        assert_int_equal(mdyn_model_set_link_inertia(&a, 1, 0, zero3, zero6), MDYN_OK);
-        assert_int_equal(mdyn_model_merge_fixed_body(&a, 1, R, p, 0, zero3, zero6), MDYN_OK);
-        assert_true(a.joint[1].link.mass == 0);
+        assert_int_equal(mdyn_model_set_link_inertia(&a, 1, C0, zero3, zero6), MDYN_OK);
+        assert_int_equal(mdyn_model_merge_fixed_body(&a, 1, R, p, C0, zero3, zero6), MDYN_OK);
+        assert_true(mdyn_eq(a.joint[1].link.mass, C0));
         assert_int_equal(mdyn_model_check(&a), MDYN_OK);
     }
 
@@ -680,7 +700,7 @@ static void test_payload(void **state)
         memcpy(&body0, &m.joint[j].body, sizeof body0);
 
         assert_int_equal(mdyn_model_set_payload(&m, j, mass, com, in), MDYN_OK);
-        assert_true(m.joint[j].payload.mass == mass);
+        assert_true(mdyn_eq(m.joint[j].payload.mass, mass));
         assert_memory_equal(m.joint[j].payload.com, com, sizeof com);
         assert_memory_equal(m.joint[j].payload.inertia, in, sizeof in);
         assert_int_equal(mdyn_model_check(&m), MDYN_OK);
@@ -716,8 +736,8 @@ static void test_payload(void **state)
         }
 
         /* removing restores the gravity torques exactly */
-        assert_int_equal(mdyn_model_set_payload(&m, j, 0, zero3, zero6), MDYN_OK);
-        assert_true(m.joint[j].payload.mass == 0);
+        assert_int_equal(mdyn_model_set_payload(&m, j, C0, zero3, zero6), MDYN_OK);
+        assert_true(mdyn_eq(m.joint[j].payload.mass, C0));
         assert_int_equal(mdyn_gravity(&m, &d, q, g2), MDYN_OK);
         assert_memory_equal(g2, g0, sizeof g0);
         assert_memory_equal(&m.joint[j].body, &body0, sizeof body0);
@@ -763,8 +783,8 @@ static void test_dh_chains(void **state)
         /* the same arm in modified DH: row i holds (a_{i-1}, alpha_{i-1}, d_i, theta_i) */
         for (int i = 0; i < DH_N; ++i) {
             mrows[i] = rows[i];
-            mrows[i].a = (i == 0) ? 0 : rows[i - 1].a;
-            mrows[i].alpha = (i == 0) ? 0 : rows[i - 1].alpha;
+            mrows[i].a = (i == 0) ? C0 : rows[i - 1].a;
+            mrows[i].alpha = (i == 0) ? C0 : rows[i - 1].alpha;
         }
         mdyn_model_init(&ms);
         mdyn_model_init(&mm);
@@ -882,32 +902,32 @@ static void test_setters(void **state)
     assert_memory_equal(m.gravity, g, sizeof g);
 
     assert_int_equal(mdyn_model_set_armature(&m, 1, MDYN_REAL_C(0.25)), MDYN_OK);
-    assert_true(m.joint[1].armature == MDYN_REAL_C(0.25));
-    assert_int_equal(mdyn_model_set_armature(&m, 2, 0), MDYN_OK);
-    assert_true(m.joint[2].armature == 0);
+    assert_true(mdyn_eq(m.joint[1].armature, MDYN_REAL_C(0.25)));
+    assert_int_equal(mdyn_model_set_armature(&m, 2, C0), MDYN_OK);
+    assert_true(mdyn_eq(m.joint[2].armature, C0));
 
     assert_int_equal(mdyn_model_set_friction(&m, 0, MDYN_REAL_C(0.1), MDYN_REAL_C(0.2),
                                              MDYN_REAL_C(0.03)), MDYN_OK);
-    assert_true(m.joint[0].viscous == MDYN_REAL_C(0.1));
-    assert_true(m.joint[0].coulomb == MDYN_REAL_C(0.2));
+    assert_true(mdyn_eq(m.joint[0].viscous, MDYN_REAL_C(0.1)));
+    assert_true(mdyn_eq(m.joint[0].coulomb, MDYN_REAL_C(0.2)));
     ASSERT_LE(fabs(TD(m.joint[0].coulomb_rate) * TD(MDYN_REAL_C(0.03)) - 1.0), ROUND_TOL);
-    assert_int_equal(mdyn_model_set_friction(&m, 1, 0, 0, MDYN_REAL_C(1e-6)), MDYN_OK);
-    assert_true(m.joint[1].viscous == 0 && m.joint[1].coulomb == 0);
-    ASSERT_LE(fabs(TD(m.joint[1].coulomb_rate) * TD(MDYN_REAL_C(1e-6)) - 1.0), ROUND_TOL);
+    assert_int_equal(mdyn_model_set_friction(&m, 1, C0, C0, TINY_VEL), MDYN_OK);
+    assert_true(mdyn_eq(m.joint[1].viscous, C0) && mdyn_eq(m.joint[1].coulomb, C0));
+    ASSERT_LE(fabs(TD(m.joint[1].coulomb_rate) * TD(TINY_VEL) - 1.0), ROUND_TOL);
 
     assert_int_equal(mdyn_model_set_limits(&m, 2, MDYN_REAL_C(-1.5), MDYN_REAL_C(2.5),
                                            MDYN_REAL_C(3.0), MDYN_REAL_C(40.0)), MDYN_OK);
-    assert_true(m.joint[2].q_min == MDYN_REAL_C(-1.5));
-    assert_true(m.joint[2].q_max == MDYN_REAL_C(2.5));
-    assert_true(m.joint[2].qd_max == MDYN_REAL_C(3.0));
-    assert_true(m.joint[2].tau_max == MDYN_REAL_C(40.0));
+    assert_true(mdyn_eq(m.joint[2].q_min, MDYN_REAL_C(-1.5)));
+    assert_true(mdyn_eq(m.joint[2].q_max, MDYN_REAL_C(2.5)));
+    assert_true(mdyn_eq(m.joint[2].qd_max, MDYN_REAL_C(3.0)));
+    assert_true(mdyn_eq(m.joint[2].tau_max, MDYN_REAL_C(40.0)));
     /* no limit, a locked joint (q_min == q_max), zero velocity/torque limits */
-    assert_int_equal(mdyn_model_set_limits(&m, 0, -MDYN_NO_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT,
+    assert_int_equal(mdyn_model_set_limits(&m, 0, MDYN_NO_LOWER_LIMIT, MDYN_NO_LIMIT, MDYN_NO_LIMIT,
                                            MDYN_NO_LIMIT), MDYN_OK);
-    assert_true(m.joint[0].q_min == -MDYN_NO_LIMIT && m.joint[0].q_max == MDYN_NO_LIMIT);
-    assert_int_equal(mdyn_model_set_limits(&m, 1, MDYN_REAL_C(0.5), MDYN_REAL_C(0.5), 0, 0), MDYN_OK);
-    assert_true(m.joint[1].q_min == MDYN_REAL_C(0.5) && m.joint[1].q_max == MDYN_REAL_C(0.5));
-    assert_true(m.joint[1].qd_max == 0 && m.joint[1].tau_max == 0);
+    assert_true(mdyn_eq(m.joint[0].q_min, MDYN_NO_LOWER_LIMIT) && mdyn_eq(m.joint[0].q_max, MDYN_NO_LIMIT));
+    assert_int_equal(mdyn_model_set_limits(&m, 1, MDYN_REAL_C(0.5), MDYN_REAL_C(0.5), C0, C0), MDYN_OK);
+    assert_true(mdyn_eq(m.joint[1].q_min, MDYN_REAL_C(0.5)) && mdyn_eq(m.joint[1].q_max, MDYN_REAL_C(0.5)));
+    assert_true(mdyn_eq(m.joint[1].qd_max, C0) && mdyn_eq(m.joint[1].tau_max, C0));
 
     /* none of these touch the derived inertia */
     for (int j = 0; j < 3; ++j) assert_memory_equal(&m.joint[j].body, &body[j], sizeof body[j]);

@@ -9,7 +9,7 @@
  *
  * Tolerances: 1e-12 relative in double (different construction paths of the
  * same model: rounding only), 1e-5 in float; the lecture numbers to 1e-12
- * (2e-5 float).
+ * (2e-5 float); fixed point below.
  */
 #include <stdarg.h>
 #include <stddef.h>
@@ -29,9 +29,30 @@
 
 #if MDYN_SCALAR_IS_DOUBLE
 #define SAME_TOL 1e-12
-#else
+#define LECTURE_TOL 1e-12
+#define PUMA_TOL 1e-12
+#define MASS_TOL 1e-5
+#define TCP_TOL 1e-12
+#elif MDYN_SCALAR_IS_FLOAT
 #define SAME_TOL 1e-5
+#define LECTURE_TOL 2e-5
+#define PUMA_TOL 1e-6
+#define MASS_TOL 1e-5
+#define TCP_TOL 1e-6
+#else
+/* fixed (Q16.16, step 1.5e-5): SAME_TOL 4e-4 (measured 1.3e-4, the Panda
+ * built two ways: the hand merged at run time, the fingers' inertias below
+ * one step; 0 for the lecture arms and the MIT arm). LECTURE_TOL 5e-6
+ * (measured 3.1e-7). PUMA_TOL 8e-6, half a step: each term is one rounded
+ * constant (measured 4.1e-6). MASS_TOL 4e-5, five rounded masses (measured
+ * 3.1e-6). TCP_TOL 5e-5 (measured 1.4e-5, one step). */
+#define SAME_TOL 4e-4
+#define LECTURE_TOL 5e-6
+#define PUMA_TOL 8e-6
+#define MASS_TOL 4e-5
+#define TCP_TOL 5e-5
 #endif
+#define C0 MDYN_REAL_C(0.0)
 
 static mdyn_model ma;
 static mdyn_model mb;
@@ -104,8 +125,8 @@ static void test_lecture_numbers(void **state)
 {
     static const double M_ref[4] = {5.0, 2.0, 2.0, 1.0};
     static const double G_ref[2] = {29.4, 9.8};
-    const double tol = MDYN_SCALAR_IS_DOUBLE ? 1e-12 : 2e-5;
-    mdyn_real q[2] = {MDYN_REAL_C(1.5707963267948966), 0};
+    const double tol = LECTURE_TOL;
+    mdyn_real q[2] = {MDYN_REAL_C(1.5707963267948966), C0};
     mdyn_real M[4], G[2];
     (void)state;
     assert_int_equal(mdyn_model_lecture_point_mass(&ma), MDYN_OK);
@@ -137,7 +158,7 @@ static void test_lecture_equals_test_util(void **state)
  * Tc = (3.96e-3, -10.5e-3); limits of joint 2: -45..225 deg. */
 static void test_puma_motor_terms(void **state)
 {
-    const double tol = MDYN_SCALAR_IS_DOUBLE ? 1e-12 : 1e-6;
+    const double tol = PUMA_TOL;
     (void)state;
     assert_int_equal(mdyn_model_puma560(&ma), MDYN_OK);
     assert_int_equal(ma.n, 6);
@@ -149,9 +170,8 @@ static void test_puma_motor_terms(void **state)
     assert_true(fabs(TD(ma.joint[1].q_min) + 45.0 * 0.017453292519943295) <= tol);
     assert_true(fabs(TD(ma.joint[1].q_max) - 225.0 * 0.017453292519943295) <= tol);
     /* Mass 17.4 + 4.8 + 0.82 + 0.34 + 0.09 beyond joint 1. */
-    assert_true(fabs((double)(ma.joint[1].link.mass + ma.joint[2].link.mass + ma.joint[3].link.mass +
-                              ma.joint[4].link.mass + ma.joint[5].link.mass) -
-                     23.45) <= 1e-5);
+    assert_true(fabs(TD(ma.joint[1].link.mass) + TD(ma.joint[2].link.mass) + TD(ma.joint[3].link.mass) +
+                     TD(ma.joint[4].link.mass) + TD(ma.joint[5].link.mass) - 23.45) <= MASS_TOL);
 }
 
 /*
@@ -167,19 +187,20 @@ static void test_puma_motor_terms(void **state)
  */
 static void test_panda_dh_equals_urdf(void **state)
 {
-    static const mdyn_real hand_com[3] = {MDYN_REAL_C(-0.01), 0, MDYN_REAL_C(0.03)};
-    static const mdyn_real hand_I[6] = {MDYN_REAL_C(0.001), 0, 0, MDYN_REAL_C(0.0025), 0, MDYN_REAL_C(0.0017)};
-    static const mdyn_real finger_com[3] = {0, 0, 0};
-    static const mdyn_real finger_I[6] = {MDYN_REAL_C(2.375e-6), 0, 0,
-                                          MDYN_REAL_C(2.375e-6), 0, MDYN_REAL_C(7.5e-7)};
-    static const mdyn_real hand_p[3] = {0, 0, MDYN_REAL_C(0.107)};
-    static const mdyn_real finger_p[3] = {0, 0, MDYN_REAL_CE(0.107 + 0.0584)};
+    static const mdyn_real hand_com[3] = {MDYN_REAL_C(-0.01), C0, MDYN_REAL_C(0.03)};
+    static const mdyn_real hand_I[6] = {MDYN_REAL_C(0.001), C0, C0,
+                                        MDYN_REAL_C(0.0025), C0, MDYN_REAL_C(0.0017)};
+    static const mdyn_real finger_com[3] = {C0, C0, C0};
+    static const mdyn_real finger_I[6] = {MDYN_REAL_C(2.375e-6), C0, C0,
+                                          MDYN_REAL_C(2.375e-6), C0, MDYN_REAL_C(7.5e-7)};
+    static const mdyn_real hand_p[3] = {C0, C0, MDYN_REAL_C(0.107)};
+    static const mdyn_real finger_p[3] = {C0, C0, MDYN_REAL_CE(0.107 + 0.0584)};
     mdyn_real R[9];
     double e;
     (void)state;
     tu_seed(42);
     assert_int_equal(mdyn_model_panda(&ma), MDYN_OK);
-    assert_int_equal(mdyn_rpy_to_matrix(0, 0, MDYN_REAL_C(-0.7853981633974483), R), MDYN_OK);
+    assert_int_equal(mdyn_rpy_to_matrix(C0, C0, MDYN_REAL_C(-0.7853981633974483), R), MDYN_OK);
     assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, hand_p, MDYN_REAL_C(0.73), hand_com, hand_I),
                      MDYN_OK);
     assert_int_equal(mdyn_model_merge_fixed_body(&ma, 6, R, finger_p, MDYN_REAL_C(0.015), finger_com, finger_I),
@@ -191,9 +212,9 @@ static void test_panda_dh_equals_urdf(void **state)
     printf("  panda: DH + hand vs URDF: %.1e\n", e);
     assert_true(e <= SAME_TOL);
     /* Limits carried over from the URDF equal Franka's specification. */
-    assert_true(fabs((double)(ma.joint[3].q_max - mb.joint[3].q_max)) <= 1e-7);
-    assert_true(fabs((double)(ma.joint[6].tau_max - mb.joint[6].tau_max)) <= 1e-7);
-    assert_true(fabs((double)(ma.joint[0].qd_max - mb.joint[0].qd_max)) <= 1e-7);
+    assert_true(fabs(TD(ma.joint[3].q_max) - TD(mb.joint[3].q_max)) <= 1e-7);
+    assert_true(fabs(TD(ma.joint[6].tau_max) - TD(mb.joint[6].tau_max)) <= 1e-7);
+    assert_true(fabs(TD(ma.joint[0].qd_max) - TD(mb.joint[0].qd_max)) <= 1e-7);
 }
 
 /* The bundled MIT arm and the one tools/urdf2mdyn made from tests/urdf/mit_arm3.urdf. */
@@ -209,11 +230,11 @@ static void test_mit_arm3_equals_urdf(void **state)
     printf("  mit_arm3: bundled vs URDF: %.1e\n", e);
     assert_true(e <= SAME_TOL);
     for (i = 0; i < 3; ++i) {
-        assert_true(ma.joint[i].armature == mb.joint[i].armature);
-        assert_true(ma.joint[i].viscous == mb.joint[i].viscous);
-        assert_true(ma.joint[i].coulomb == mb.joint[i].coulomb);
-        assert_true(ma.joint[i].tau_max == mb.joint[i].tau_max);
-        assert_true(ma.joint[i].q_min == mb.joint[i].q_min);
+        assert_true(mdyn_eq(ma.joint[i].armature, mb.joint[i].armature));
+        assert_true(mdyn_eq(ma.joint[i].viscous, mb.joint[i].viscous));
+        assert_true(mdyn_eq(ma.joint[i].coulomb, mb.joint[i].coulomb));
+        assert_true(mdyn_eq(ma.joint[i].tau_max, mb.joint[i].tau_max));
+        assert_true(mdyn_eq(ma.joint[i].q_min, mb.joint[i].q_min));
     }
     assert_string_equal(mdyn_model_mit_arm3_urdf_joints[1].name, "shoulder_pitch");
     assert_string_equal(mdyn_model_mit_arm3_urdf_tips[0].name, "forearm");
@@ -224,13 +245,13 @@ static void test_mit_arm3_equals_urdf(void **state)
 static void test_frame_pose(void **state)
 {
     static const double p_ref[3] = {0.088, 0.0, 0.926 - 0.1034};
-    mdyn_real q[7] = {0, 0, 0, 0, 0, 0, 0};
+    mdyn_real q[7] = {C0, C0, C0, C0, C0, C0, C0};
     mdyn_real R[9], p[3];
     mdyn_frame_desc bad;
     (void)state;
     assert_int_equal(mdyn_model_panda_urdf(&ma), MDYN_OK);
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, &mdyn_model_panda_urdf_tips[0], R, p), MDYN_OK);
-    assert_true(tu_rel_err_d(p, p_ref, 3, 1.0) <= (MDYN_SCALAR_IS_DOUBLE ? 1e-12 : 1e-6));
+    assert_true(tu_rel_err_d(p, p_ref, 3, 1.0) <= TCP_TOL);
     assert_true(fabs(TD(R[8]) + 1.0) <= 1e-6); /* tool z points down */
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, NULL, R, p), MDYN_ERR_NULL);
     assert_int_equal(mdyn_frame_pose(&ma, &da, q, &mdyn_model_panda_urdf_tips[0], NULL, p), MDYN_ERR_NULL);
@@ -243,7 +264,7 @@ static void test_frame_pose(void **state)
 static void test_from_desc_errors(void **state)
 {
     mdyn_joint_desc rows[2];
-    static const mdyn_real g[3] = {0, 0, MDYN_REAL_C(-9.81)};
+    static const mdyn_real g[3] = {C0, C0, MDYN_REAL_C(-9.81)};
     mdyn_real bad_g[3];
     (void)state;
     bad_g[0] = MDYN_REAL_C(0.0);
@@ -260,28 +281,28 @@ static void test_from_desc_errors(void **state)
     assert_int_equal(mdyn_model_from_desc(&ma, bad_g, rows, 2), MDYN_ERR_NONFINITE_MODEL);
     assert_int_equal(ma.n, 0);
     /* Each failing step of a row leaves an empty model. */
-    rows[1].rot[0] = 2; /* not a rotation */
+    rows[1].rot[0] = MDYN_REAL_C(2.0); /* not a rotation */
     assert_int_equal(mdyn_model_from_desc(&ma, g, rows, 2), MDYN_ERR_BAD_ROTATION);
     assert_int_equal(ma.n, 0);
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
-    rows[1].mass = -1;
+    rows[1].mass = MDYN_REAL_C(-1.0);
     assert_int_equal(mdyn_model_from_desc(&ma, g, rows, 2), MDYN_ERR_NEGATIVE_MASS);
     assert_int_equal(ma.n, 0);
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
-    rows[1].armature = -1;
+    rows[1].armature = MDYN_REAL_C(-1.0);
     assert_int_equal(mdyn_model_from_desc(&ma, g, rows, 2), MDYN_ERR_BAD_JOINT_PARAM);
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
-    rows[1].coulomb_velocity = -1;
+    rows[1].coulomb_velocity = MDYN_REAL_C(-1.0);
     assert_int_equal(mdyn_model_from_desc(&ma, g, rows, 2), MDYN_ERR_BAD_JOINT_PARAM);
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
-    rows[1].q_min = 3;
-    rows[1].q_max = 2;
+    rows[1].q_min = MDYN_REAL_C(3.0);
+    rows[1].q_max = MDYN_REAL_C(2.0);
     assert_int_equal(mdyn_model_from_desc(&ma, g, rows, 2), MDYN_ERR_BAD_LIMITS);
     assert_int_equal(ma.n, 0);
     /* NULL gravity keeps the default. */
     rows[1] = mdyn_model_mit_arm3_urdf_joints[1];
     assert_int_equal(mdyn_model_from_desc(&ma, NULL, rows, 2), MDYN_OK);
-    assert_true(ma.gravity[2] == MDYN_REAL_C(-9.81));
+    assert_true(mdyn_eq(ma.gravity[2], MDYN_REAL_C(-9.81)));
 }
 
 int main(void)

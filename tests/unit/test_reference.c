@@ -6,7 +6,9 @@
  * docs/models.md. Each case builds one model, runs RNEA, gravity, the mass
  * matrix, forward dynamics and the Jacobian at the 200 stored states, and
  * prints the worst norm-wise relative error per quantity (ref_compare.h):
- * tolerance 1e-9 in double, 2e-5 (5e-4 for forward dynamics) in float.
+ * tolerance 1e-9 in double, 2e-5 (5e-4 for forward dynamics) in float,
+ * 3e-3 in fixed point, whose forward dynamics column is the torque residual
+ * (see ref_compare.h).
  */
 #include <stdarg.h>
 #include <stddef.h>
