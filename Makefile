@@ -18,6 +18,8 @@
 #   programs/          gravcomp, virtual_arm; bus config files, candump logs,
 #                      text models, options         -> libmdyn_programs.a
 #   drivers/socketcan/ Linux SocketCAN transport     -> libmdyn_socketcan.a
+#   drivers/stm32-bxcan/ STM32 bxCAN transport, built for the host tests'
+#                      register model (mk/bxcan.mk)  -> libmdyn_bxcan.a
 #   control/           controllers (gravity comp.)   -> libmdyn_control.a
 #   sim/               simulated arm and actuators   -> libmdyn_sim.a
 #   can/               CAN frames, transport contract, codecs, units, joint bus

@@ -135,6 +135,10 @@ layer control INC_CONTROL "" mdyn/mdyn_jointbus.h mdyn/mdyn_simarm.h mdyn/mdyn_s
 layer sim INC_SIM "" mdyn/mdyn_jointbus.h mdyn/mdyn_gravcomp.h
 layer drivers INC_DRIVERS -D_DEFAULT_SOURCE mdyn/mdyn_can.h \
     mdyn/mdyn_gravcomp.h mdyn/mdyn_busconfig.h
+# The bxCAN transport (mk/bxcan.mk): the CAN layer and its own header only,
+# not the host's SocketCAN transport or anything above the CAN layer.
+layer stm32-bxcan INC_BXCAN "" mdyn/mdyn_can.h \
+    mdyn/mdyn_socketcan.h mdyn/mdyn_gravcomp.h mdyn/mdyn_simarm.h mdyn/mdyn_busconfig.h
 
 # Each forbidden header exists and compiles with every public include path
 # (as the tests compile), so the rejections above are the layers' doing.
