@@ -2,8 +2,12 @@
 # under qemu-system-arm.
 #
 #   make firmware        links the images into build/firmware/<target>/
-#   make test-firmware   runs each under qemu (-icount shift=0, semihosting);
-#                        fails on any FAIL, fault or timeout
+#   make firmware-drivers compiles the MCU CAN drivers (drivers/stm32-bxcan/)
+#                        for Cortex-M3 and M4 (-Os, the warnings, -Werror)
+#                        and prints their code size; no image runs them
+#   make test-firmware   both, then runs each image under qemu (-icount
+#                        shift=0, semihosting); fails on any FAIL, fault or
+#                        timeout
 #
 # Targets (qemu machine, core, number type): m0-float (microbit, Cortex-M0,
 # soft float), m3-float (mps2-an385, Cortex-M3, soft float), m4f-float
@@ -12,7 +16,7 @@
 # library sources compiled for its core (-Os, gc-sections), the startup code
 # of drivers/cortex-m/ and a test program of tests/firmware/; the reference
 # data come from a host program built in double (gen_fw_reference.c).
-.PHONY: firmware firmware-images test-firmware
+.PHONY: firmware firmware-images firmware-drivers test-firmware
 
 FW_DIR     := build/firmware
 FW_CC      ?= arm-none-eabi-gcc
@@ -93,7 +97,34 @@ firmware:
 	@$(MAKE) --no-print-directory firmware-images
 firmware-images: $(FW_ELFS)
 
+# The MCU CAN drivers: register-level code for real peripherals, which qemu's
+# boards do not have (so nothing runs it here; tests/unit/test_bxcan.c runs
+# it on the host against a register model). Compiled for the cores of the
+# parts they are for: bxCAN is on STM32F1 (Cortex-M3) and F4 (Cortex-M4F).
+FW_DRV_SRCS  := drivers/stm32-bxcan/bxcan.c
+FW_DRV_INC   := $(INC_CAN) -Idrivers/stm32-bxcan/include
+FW_DRV_CORES := m3 m4f
+FW_DRV_OBJS  := $(foreach c,$(FW_DRV_CORES),$(patsubst %.c,$(FW_DIR)/drivers-$(c)/%.o,$(FW_DRV_SRCS)))
+define fw_driver_rule
+$(FW_DIR)/drivers-$(1)/%.o: %.c mk/firmware.mk $(FLAGS_STAMP)
+	@mkdir -p $$(@D)
+	@$$(if $$(Q),echo "  ARMCC   $$< ($(1))",true)
+	$$(Q)$(FW_CC) $(fw_cpu_$(1)) $(FW_DRV_INC) $(FW_CFLAGS) -MMD -MP -c $$< -o $$@
+endef
+$(foreach c,$(FW_DRV_CORES),$(eval $(call fw_driver_rule,$(c))))
+
+firmware-drivers:
+	@sh tools/ensure-deps.sh cortex-m
+	@$(MAKE) --no-print-directory $(if $(filter 1,$(V)),,-s) $(FW_DRV_OBJS)
+	@for c in $(FW_DRV_CORES); do \
+	  for f in $(FW_DRV_SRCS); do \
+	    o=$(FW_DIR)/drivers-$$c/$${f%.c}.o; \
+	    echo "firmware-drivers: $$c $$f: $$($(FW_SIZE) $$o | awk 'NR == 2 {print $$1" B text, "$$2+$$3" B data+bss"}')"; \
+	  done; \
+	done
+
 test-firmware: firmware
+	@$(MAKE) --no-print-directory firmware-drivers
 	@sh tests/firmware/run-firmware.sh $(FW_DIR) "$(FW_QEMU)" $(FW_TIMEOUT) \
 	  $(foreach t,$(FW_TARGETS),$(t):$(fw_machine_$(firstword $(subst -, ,$(t)))))
 
