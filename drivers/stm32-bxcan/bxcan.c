@@ -22,78 +22,78 @@
 
 /* ---------------------------------------------------- register facts -- */
 
-#define MCR_INRQ 0x00000001u
-#define MCR_SLEEP 0x00000002u
-#define MCR_TXFP 0x00000004u
-#define MCR_NART 0x00000010u
-#define MCR_ABOM 0x00000040u
-#define MCR_DBF 0x00010000u /* debug freeze: kept as the reset value sets it */
+#define MCR_INRQ 0x00000001U
+#define MCR_SLEEP 0x00000002U
+#define MCR_TXFP 0x00000004U
+#define MCR_NART 0x00000010U
+#define MCR_ABOM 0x00000040U
+#define MCR_DBF 0x00010000U /* debug freeze: kept as the reset value sets it */
 
-#define MSR_INAK 0x00000001u
-#define MSR_SLAK 0x00000002u
+#define MSR_INAK 0x00000001U
+#define MSR_SLAK 0x00000002U
 
 /* TSR: per mailbox k, the RQCPk / TXOKk byte at bit 8k; TMEk at bit 26 + k. */
-#define TSR_RQCP0 0x00000001u
-#define TSR_TXOK0 0x00000002u
-#define TSR_RQCP_ALL 0x00010101u
-#define TSR_TME0 0x04000000u
+#define TSR_RQCP0 0x00000001U
+#define TSR_TXOK0 0x00000002U
+#define TSR_RQCP_ALL 0x00010101U
+#define TSR_TME0 0x04000000U
 
-#define RF0R_FMP0 0x00000003u
-#define RF0R_FULL0 0x00000008u
-#define RF0R_FOVR0 0x00000010u
-#define RF0R_RFOM0 0x00000020u
+#define RF0R_FMP0 0x00000003U
+#define RF0R_FULL0 0x00000008U
+#define RF0R_FOVR0 0x00000010U
+#define RF0R_RFOM0 0x00000020U
 
-#define IER_FMPIE0 0x00000002u
-#define IER_FOVIE0 0x00000008u
+#define IER_FMPIE0 0x00000002U
+#define IER_FOVIE0 0x00000008U
 
-#define ESR_EWGF 0x00000001u
-#define ESR_EPVF 0x00000002u
-#define ESR_BOFF 0x00000004u
+#define ESR_EWGF 0x00000001U
+#define ESR_EPVF 0x00000002U
+#define ESR_BOFF 0x00000004U
 
-#define BTR_TS1_SHIFT 16u
-#define BTR_TS2_SHIFT 20u
-#define BTR_SJW_SHIFT 24u
-#define BTR_LBKM 0x40000000u
-#define BTR_SILM 0x80000000u
+#define BTR_TS1_SHIFT 16U
+#define BTR_TS2_SHIFT 20U
+#define BTR_SJW_SHIFT 24U
+#define BTR_LBKM 0x40000000U
+#define BTR_SILM 0x80000000U
 
 /* TIxR / RIxR. */
-#define IR_TXRQ 0x00000001u
-#define IR_RTR 0x00000002u
-#define IR_IDE 0x00000004u
-#define IR_EXID_SHIFT 3u
-#define IR_STID_SHIFT 21u
+#define IR_TXRQ 0x00000001U
+#define IR_RTR 0x00000002U
+#define IR_IDE 0x00000004U
+#define IR_EXID_SHIFT 3U
+#define IR_STID_SHIFT 21U
 
-#define FMR_FINIT 0x00000001u
+#define FMR_FINIT 0x00000001U
 /* A standard ID in a 16-bit filter: STID[10:0] in bits 15:5, RTR bit 4,
  * IDE bit 3 (both 0: a standard data frame). */
-#define FILTER16_STID_SHIFT 5u
+#define FILTER16_STID_SHIFT 5U
 
-#define RING_MASK ((uint32_t)MDYN_BXCAN_RING_SIZE - 1u)
+#define RING_MASK ((uint32_t)MDYN_BXCAN_RING_SIZE - 1U)
 
 /* Error states, ordered: the level of ESR's flags. */
-#define LEVEL_ACTIVE 0u
-#define LEVEL_WARNING 1u
-#define LEVEL_PASSIVE 2u
-#define LEVEL_BUS_OFF 3u
+#define LEVEL_ACTIVE 0U
+#define LEVEL_WARNING 1U
+#define LEVEL_PASSIVE 2U
+#define LEVEL_BUS_OFF 3U
 
 /* The register block's layout against the manuals' offsets. */
 #define BX_CHECK(name, cond) typedef char bx_check_##name[(cond) ? 1 : -1]
-BX_CHECK(mcr, offsetof(mdyn_bxcan_regs, mcr) == 0x000u);
-BX_CHECK(tsr, offsetof(mdyn_bxcan_regs, tsr) == 0x008u);
-BX_CHECK(rf0r, offsetof(mdyn_bxcan_regs, rf0r) == 0x00Cu);
-BX_CHECK(ier, offsetof(mdyn_bxcan_regs, ier) == 0x014u);
-BX_CHECK(esr, offsetof(mdyn_bxcan_regs, esr) == 0x018u);
-BX_CHECK(btr, offsetof(mdyn_bxcan_regs, btr) == 0x01Cu);
-BX_CHECK(tx0, offsetof(mdyn_bxcan_regs, tx) == 0x180u);
-BX_CHECK(tx2, offsetof(mdyn_bxcan_regs, tx) + 2u * sizeof(mdyn_bxcan_mailbox) == 0x1A0u);
-BX_CHECK(rx0, offsetof(mdyn_bxcan_regs, rx) == 0x1B0u);
-BX_CHECK(fmr, offsetof(mdyn_bxcan_regs, fmr) == 0x200u);
-BX_CHECK(fm1r, offsetof(mdyn_bxcan_regs, fm1r) == 0x204u);
-BX_CHECK(fs1r, offsetof(mdyn_bxcan_regs, fs1r) == 0x20Cu);
-BX_CHECK(ffa1r, offsetof(mdyn_bxcan_regs, ffa1r) == 0x214u);
-BX_CHECK(fa1r, offsetof(mdyn_bxcan_regs, fa1r) == 0x21Cu);
-BX_CHECK(filter0, offsetof(mdyn_bxcan_regs, filter) == 0x240u);
-BX_CHECK(size, sizeof(mdyn_bxcan_regs) == 0x320u);
+BX_CHECK(mcr, offsetof(mdyn_bxcan_regs, mcr) == 0x000U);
+BX_CHECK(tsr, offsetof(mdyn_bxcan_regs, tsr) == 0x008U);
+BX_CHECK(rf0r, offsetof(mdyn_bxcan_regs, rf0r) == 0x00CU);
+BX_CHECK(ier, offsetof(mdyn_bxcan_regs, ier) == 0x014U);
+BX_CHECK(esr, offsetof(mdyn_bxcan_regs, esr) == 0x018U);
+BX_CHECK(btr, offsetof(mdyn_bxcan_regs, btr) == 0x01CU);
+BX_CHECK(tx0, offsetof(mdyn_bxcan_regs, tx) == 0x180U);
+BX_CHECK(tx2, offsetof(mdyn_bxcan_regs, tx) + 2U * sizeof(mdyn_bxcan_mailbox) == 0x1A0U);
+BX_CHECK(rx0, offsetof(mdyn_bxcan_regs, rx) == 0x1B0U);
+BX_CHECK(fmr, offsetof(mdyn_bxcan_regs, fmr) == 0x200U);
+BX_CHECK(fm1r, offsetof(mdyn_bxcan_regs, fm1r) == 0x204U);
+BX_CHECK(fs1r, offsetof(mdyn_bxcan_regs, fs1r) == 0x20CU);
+BX_CHECK(ffa1r, offsetof(mdyn_bxcan_regs, ffa1r) == 0x214U);
+BX_CHECK(fa1r, offsetof(mdyn_bxcan_regs, fa1r) == 0x21CU);
+BX_CHECK(filter0, offsetof(mdyn_bxcan_regs, filter) == 0x240U);
+BX_CHECK(size, sizeof(mdyn_bxcan_regs) == 0x320U);
 
 /* ------------------------------------------------------------ helpers -- */
 
@@ -244,8 +244,8 @@ static void setup_filters(const mdyn_bxcan *dev, const mdyn_bxcan_config *cfg)
                 }
                 v[k] = (uint32_t)cfg->std_ids[idx] << FILTER16_STID_SHIFT;
             }
-            f->filter[first + b].fr1 = v[0] | (v[1] << 16u);
-            f->filter[first + b].fr2 = v[2] | (v[3] << 16u);
+            f->filter[first + b].fr1 = v[0] | (v[1] << 16U);
+            f->filter[first + b].fr2 = v[2] | (v[3] << 16U);
             used |= 1U << (first + b);
         }
         f->fm1r = f->fm1r | used;
@@ -271,10 +271,12 @@ int mdyn_bxcan_init(mdyn_bxcan *dev, const mdyn_bxcan_config *cfg)
     if (rc != MDYN_OK) {
         return rc;
     }
-    /* The register block is memory-mapped at a fixed address. */
-    r = (mdyn_bxcan_regs *)cfg->base;
+    /* The register block is memory-mapped at a fixed address: the one
+     * integer-to-pointer conversion a register-level driver needs. */
+    r = (mdyn_bxcan_regs *)cfg->base; /* NOLINT(performance-no-int-to-ptr) */
     dev->regs = r;
-    dev->fregs = (cfg->filter_base != 0U) ? (mdyn_bxcan_regs *)cfg->filter_base : r;
+    dev->fregs = (cfg->filter_base != 0U) ? (mdyn_bxcan_regs *)cfg->filter_base /* NOLINT(performance-no-int-to-ptr) */
+                                          : r;
     dev->clock = cfg->clock;
     dev->clock_user = cfg->clock_user;
     dev->init_timeout_us = cfg->init_timeout_us;
@@ -475,8 +477,8 @@ static void error_frame(const mdyn_bxcan *dev, mdyn_can_frame *f, uint32_t esr)
     f->id = MDYN_BXCAN_ERR_CNT;
     f->flags = (uint8_t)MDYN_CAN_FLAG_ERR;
     f->len = (uint8_t)MDYN_CAN_CLASSIC_DLEN;
-    f->data[6] = (uint8_t)((esr >> 16u) & 0xFFU); /* TEC */
-    f->data[7] = (uint8_t)((esr >> 24u) & 0xFFU); /* REC */
+    f->data[6] = (uint8_t)((esr >> 16U) & 0xFFU); /* TEC */
+    f->data[7] = (uint8_t)((esr >> 24U) & 0xFFU); /* REC */
     f->timestamp_us = clock_now(dev);
 }
 
@@ -485,8 +487,8 @@ static int state_report(mdyn_bxcan *dev, mdyn_can_frame *f, uint32_t esr)
 {
     const uint32_t level = esr_level(esr);
     const uint32_t before = dev->err_level;
-    const uint32_t tec = (esr >> 16u) & 0xFFU;
-    const uint32_t rec = (esr >> 24u) & 0xFFU;
+    const uint32_t tec = (esr >> 16U) & 0xFFU;
+    const uint32_t rec = (esr >> 24U) & 0xFFU;
     uint32_t status = 0U;
     if (level == before) {
         return 0;
@@ -576,20 +578,11 @@ int mdyn_bxcan_receive(void *ctx, mdyn_can_frame *frame, uint32_t timeout_us)
 static int check_frame(const mdyn_can_frame *f)
 {
     const uint32_t flags = (uint32_t)f->flags;
-    int rc = MDYN_OK;
-    if (((flags & ~(MDYN_CAN_FLAG_EXT | MDYN_CAN_FLAG_RTR)) != 0U) || /* FD, BRS, ERR, unknown */
-        ((uint32_t)f->len > MDYN_CAN_CLASSIC_DLEN)) {
-        rc = MDYN_ERR_CAN_BAD_FRAME;
-    } else if ((flags & MDYN_CAN_FLAG_EXT) != 0U) {
-        if (f->id > MDYN_CAN_EXT_ID_MAX) {
-            rc = MDYN_ERR_CAN_BAD_FRAME;
-        }
-    } else if (f->id > MDYN_CAN_STD_ID_MAX) {
-        rc = MDYN_ERR_CAN_BAD_FRAME;
-    } else {
-        /* a valid classic frame */
-    }
-    return rc;
+    const uint32_t id_max = ((flags & MDYN_CAN_FLAG_EXT) != 0U) ? MDYN_CAN_EXT_ID_MAX : MDYN_CAN_STD_ID_MAX;
+    /* FD, BRS, ERR or unknown flags, a classic length, the ID's width. */
+    const int ok = ((flags & ~(MDYN_CAN_FLAG_EXT | MDYN_CAN_FLAG_RTR)) == 0U) &&
+                   ((uint32_t)f->len <= MDYN_CAN_CLASSIC_DLEN) && (f->id <= id_max);
+    return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_FRAME;
 }
 
 /* Counts and clears the finished mailboxes of tsr (RQCPx, rc_w1). */
@@ -612,16 +605,66 @@ static void collect_tx(mdyn_bxcan *dev, uint32_t tsr)
     dev->regs->tsr = done; /* clears RQCPx with TXOKx, ALSTx, TERRx */
 }
 
+/* A checked frame as the mailbox registers take it. */
+typedef struct tx_words {
+    uint32_t tir; /* without TXRQ */
+    uint32_t tdtr;
+    uint32_t tdlr;
+    uint32_t tdhr;
+} tx_words;
+
+static tx_words pack_frame(const mdyn_can_frame *frame)
+{
+    tx_words w;
+    uint32_t i;
+    w.tdtr = (uint32_t)frame->len;
+    w.tdlr = 0U;
+    w.tdhr = 0U;
+    if (((uint32_t)frame->flags & MDYN_CAN_FLAG_EXT) != 0U) {
+        w.tir = (frame->id << IR_EXID_SHIFT) | IR_IDE;
+    } else {
+        w.tir = frame->id << IR_STID_SHIFT;
+    }
+    if (((uint32_t)frame->flags & MDYN_CAN_FLAG_RTR) != 0U) {
+        w.tir |= IR_RTR; /* no data; len is the requested DLC */
+    } else {
+        for (i = 0U; i < (uint32_t)frame->len; ++i) {
+            const uint32_t b = (uint32_t)frame->data[i] << ((i & 3U) * 8U);
+            if (i < 4U) {
+                w.tdlr |= b;
+            } else {
+                w.tdhr |= b;
+            }
+        }
+    }
+    return w;
+}
+
+/* One look at TSR: collects finished mailboxes, then fills the lowest empty
+ * one. 1 = queued. */
+static int try_mailbox(mdyn_bxcan *dev, const tx_words *w)
+{
+    mdyn_bxcan_regs *const r = dev->regs;
+    const uint32_t tsr = r->tsr;
+    uint32_t k;
+    collect_tx(dev, tsr);
+    for (k = 0U; k < 3U; ++k) {
+        if ((tsr & (TSR_TME0 << k)) != 0U) {
+            r->tx[k].dtr = w->tdtr;
+            r->tx[k].dlr = w->tdlr;
+            r->tx[k].dhr = w->tdhr;
+            r->tx[k].ir = w->tir | IR_TXRQ; /* last: requests the transmission */
+            ++dev->stats.tx_frames;
+            return 1;
+        }
+    }
+    return 0;
+}
+
 int mdyn_bxcan_send(void *ctx, const mdyn_can_frame *frame)
 {
     mdyn_bxcan *const dev = (mdyn_bxcan *)ctx;
-    mdyn_bxcan_regs *r;
-    uint32_t tir;
-    uint32_t dlr = 0U;
-    uint32_t dhr = 0U;
-    uint64_t t0 = 0U;
-    uint32_t n;
-    uint32_t i;
+    tx_words w;
     int rc;
     if ((dev == NULL) || (frame == NULL)) {
         return MDYN_ERR_NULL;
@@ -633,55 +676,21 @@ int mdyn_bxcan_send(void *ctx, const mdyn_can_frame *frame)
     if (rc != MDYN_OK) {
         return rc;
     }
-    r = dev->regs;
-    if ((r->esr & ESR_BOFF) != 0U) {
+    if ((dev->regs->esr & ESR_BOFF) != 0U) {
         ++dev->stats.tx_bus_off;
         return MDYN_ERR_CAN_BUS_OFF;
     }
-    if (((uint32_t)frame->flags & MDYN_CAN_FLAG_EXT) != 0U) {
-        tir = (frame->id << IR_EXID_SHIFT) | IR_IDE;
-    } else {
-        tir = frame->id << IR_STID_SHIFT;
-    }
-    if (((uint32_t)frame->flags & MDYN_CAN_FLAG_RTR) != 0U) {
-        tir |= IR_RTR; /* no data; len is the requested DLC */
-    } else {
-        for (i = 0U; i < (uint32_t)frame->len; ++i) {
-            const uint32_t b = (uint32_t)frame->data[i] << ((i & 3U) * 8U);
-            if (i < 4U) {
-                dlr |= b;
-            } else {
-                dhr |= b;
-            }
-        }
-    }
-    rc = MDYN_ERR_CAN_TX_FULL;
-    for (n = 0U; rc == MDYN_ERR_CAN_TX_FULL; ++n) {
-        const uint32_t tsr = r->tsr;
-        uint32_t k;
-        collect_tx(dev, tsr);
-        for (k = 0U; k < 3U; ++k) {
-            if ((tsr & (TSR_TME0 << k)) != 0U) {
-                break;
-            }
-        }
-        if (k < 3U) {
-            r->tx[k].dtr = (uint32_t)frame->len;
-            r->tx[k].dlr = dlr;
-            r->tx[k].dhr = dhr;
-            r->tx[k].ir = tir | IR_TXRQ; /* last: requests the transmission */
-            ++dev->stats.tx_frames;
-            rc = MDYN_OK;
-        } else {
-            if ((dev->tx_wait_us == 0U) || ((n + 1U) >= dev->spin_limit)) {
-                break;
-            }
-            if (n == 0U) {
-                t0 = clock_now(dev);
-            } else if ((clock_now(dev) - t0) >= (uint64_t)dev->tx_wait_us) {
-                break;
-            } else {
-                /* poll again */
+    w = pack_frame(frame);
+    rc = (try_mailbox(dev, &w) != 0) ? MDYN_OK : MDYN_ERR_CAN_TX_FULL;
+    if ((rc != MDYN_OK) && (dev->tx_wait_us > 0U)) {
+        /* The bounded retry: until tx_wait_us has passed or spin_limit polls. */
+        const uint64_t t0 = clock_now(dev);
+        uint32_t n;
+        for (n = 1U; (rc != MDYN_OK) && (n < dev->spin_limit) &&
+                     ((clock_now(dev) - t0) < (uint64_t)dev->tx_wait_us);
+             ++n) {
+            if (try_mailbox(dev, &w) != 0) {
+                rc = MDYN_OK;
             }
         }
     }

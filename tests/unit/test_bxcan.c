@@ -866,7 +866,6 @@ static void test_receive_timeout(void **state)
     rig_start();
     /* Poll: one look, no waiting. */
     calls = hw.clock_calls;
-    t0 = hw.now;
     assert_int_equal(mdyn_bxcan_receive(&dev, &f, 0u), 0);
     assert_true(hw.clock_calls - calls <= 1u);
     /* 500 us on a clock of 10 us steps. */

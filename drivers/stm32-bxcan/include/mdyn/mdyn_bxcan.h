@@ -111,17 +111,17 @@
 
 /* Register blocks (RM0008, RM0090 memory maps). CAN2 exists on the F105/F107
  * and F4; it has no filter registers of its own (see filter_base). */
-#define MDYN_BXCAN_CAN1_BASE 0x40006400u
-#define MDYN_BXCAN_CAN2_BASE 0x40006800u
+#define MDYN_BXCAN_CAN1_BASE 0x40006400U
+#define MDYN_BXCAN_CAN2_BASE 0x40006800U
 /* Filter banks: 14 on single-CAN parts, 28 shared by CAN1 and CAN2. */
-#define MDYN_BXCAN_MAX_FILTER_BANKS 28u
+#define MDYN_BXCAN_MAX_FILTER_BANKS 28U
 /* The error-counter class of Linux (CAN_ERR_CNT): TEC in data[6], REC in
  * data[7]. */
-#define MDYN_BXCAN_ERR_CNT 0x200u
+#define MDYN_BXCAN_ERR_CNT 0x200U
 
 /* Timing for 1 Mbit/s as initialisers of mdyn_bxcan_timing (see above). */
-#define MDYN_BXCAN_TIMING_1M_36MHZ {2u, 15u, 2u, 1u}
-#define MDYN_BXCAN_TIMING_1M_42MHZ {3u, 11u, 2u, 1u}
+#define MDYN_BXCAN_TIMING_1M_36MHZ {2U, 15U, 2U, 1U}
+#define MDYN_BXCAN_TIMING_1M_42MHZ {3U, 11U, 2U, 1U}
 
 /*
  * The register block, offsets from RM0008 / RM0090 ("bxCAN register map").
