@@ -321,6 +321,12 @@ int mdyn_bxcan_init(mdyn_bxcan *dev, const mdyn_bxcan_config *cfg)
     rc = wait_msr(dev, MSR_INAK | MSR_SLAK, 0U);
     if (rc == MDYN_OK) {
         dev->ready = 1;
+    } else {
+        /* Stay off the bus with the interrupt disabled: joining later, with
+         * FMPIE0 set and an ISR that ignores a device that is not ready,
+         * would leave the interrupt pending for ever. */
+        r->ier = 0U;
+        r->mcr = mcr;
     }
     return rc;
 }

@@ -587,6 +587,10 @@ static void test_init_timeouts(void **state)
     assert_int_equal(mdyn_bxcan_init(&dev, &cfg), MDYN_ERR_CAN_TIMEOUT);
     assert_int_equal(hw.n_modes, 1);
     assert_int_equal(regs.msr & MSR_INAK, MSR_INAK);
+    /* Left in initialisation mode, interrupts off: joining the bus later
+     * cannot raise an interrupt nobody serves. */
+    assert_int_equal(regs.mcr & MCR_INRQ, MCR_INRQ);
+    assert_int_equal(regs.ier, 0u);
     assert_true(hw.now - t0 >= 300u);
     assert_true(hw.now - t0 < 700u);
     assert_int_equal(mdyn_bxcan_send(&dev, &f), MDYN_ERR_CAN_IFACE_DOWN);

@@ -292,7 +292,8 @@ uint32_t mdyn_bxcan_timing_sample_permille(const mdyn_bxcan_timing *t);
  * an ID above 0x7FF, too many IDs or banks); MDYN_ERR_CAN_TIMEOUT when a
  * handshake did not complete within init_timeout_us (or spin_limit polls):
  * peripheral clock off, no transceiver or CAN_RX held dominant; the device
- * is then not ready and send/receive return MDYN_ERR_CAN_IFACE_DOWN.
+ * is then not ready (send/receive return MDYN_ERR_CAN_IFACE_DOWN), its
+ * interrupts are disabled and initialisation mode is requested again.
  * Must not run concurrently with the receive interrupt of the same device
  * (mask it, or init before enabling it in the NVIC). Cost: a few dozen
  * register accesses plus the waits (bounded by 2 x init_timeout_us).
