@@ -301,7 +301,7 @@ check-opaque:
 OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(wildcard examples/*.c)
 check-opaque-tests:
 	@fail=0; \
-	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Itests/support -Itests -c $$f || fail=1; done; \
+	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Idrivers/stm32-bxcan/include -Itests/support -Itests -c $$f || fail=1; done; \
 	if [ $$fail != 0 ]; then echo "check-opaque-tests: FAILED: a real is used outside the scalar layer (above)"; exit 1; fi; \
 	echo "check-opaque-tests: $(words $(OPAQUE_TEST_SRCS)) test and example sources compile with mdyn_real an opaque struct"
 
