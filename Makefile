@@ -298,10 +298,10 @@ check-opaque:
 
 # The same for the tests and examples: they convert at the boundary with
 # TR()/TD() (tests/support/test_real.h), never by a cast.
-OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(wildcard examples/*.c)
-check-opaque-tests:
+OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(wildcard examples/*.c) examples/firmware/gravcomp_mcu.c tests/firmware/fw_dynamics.c
+check-opaque-tests: $(FW_REF)
 	@fail=0; \
-	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Idrivers/stm32-bxcan/include -Itests/support -Itests -c $$f || fail=1; done; \
+	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Idrivers/stm32-bxcan/include -Idrivers/cortex-m/include -I$(FW_DIR) -DFW_CPU=\"opaque\" -Itests/support -Itests -c $$f || fail=1; done; \
 	if [ $$fail != 0 ]; then echo "check-opaque-tests: FAILED: a real is used outside the scalar layer (above)"; exit 1; fi; \
 	echo "check-opaque-tests: $(words $(OPAQUE_TEST_SRCS)) test and example sources compile with mdyn_real an opaque struct"
 

@@ -127,5 +127,6 @@ test-firmware: firmware
 	@$(MAKE) --no-print-directory firmware-drivers
 	@sh tests/firmware/run-firmware.sh $(FW_DIR) "$(FW_QEMU)" $(FW_TIMEOUT) \
 	  $(foreach t,$(FW_TARGETS),$(t):$(fw_machine_$(firstword $(subst -, ,$(t)))))
+	@echo; sh tools/firmware-table.sh $(FW_DIR)
 
 -include $(shell find $(FW_DIR) -name '*.d' 2>/dev/null)

@@ -142,7 +142,7 @@ static void control_interrupt(void *ctx)
         if (ticks > cycle_ticks_max) cycle_ticks_max = ticks;
         measured_cycles++;
         for (j = 0; j < JOINTS; ++j) {
-            double d = (double)arm.q[j] - (double)q0[j];
+            double d = mdyn_real_to_double(arm.q[j]) - mdyn_real_to_double(q0[j]);
             if (d < 0.0) d = -d;
             if (d > drift_max) drift_max = d;
         }
@@ -198,7 +198,7 @@ int main(void)
     int ok;
     per_tick_x1000 = mdyn_cm_calibrate();
     mdyn_cm_puts("gravcomp_mcu: " FW_CPU ", ");
-    mdyn_cm_puts(MDYN_SCALAR_IS_DOUBLE ? "double" : "float");
+    mdyn_cm_puts(MDYN_SCALAR_IS_DOUBLE ? "double" : (MDYN_SCALAR_IS_FLOAT ? "float" : "fixed Q16.16"));
     mdyn_cm_puts(": Panda, 7 MIT joints, control from SysTick at 1 kHz\n");
     if ((per_tick_x1000 == 0u) || (setup() != MDYN_OK)) {
         mdyn_cm_puts("gravcomp_mcu: set-up failed\nRESULT FAIL\n");

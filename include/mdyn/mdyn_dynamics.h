@@ -105,7 +105,11 @@ typedef struct mdyn_coriolis_data {
  * mdyn_friction for the full equation of motion). Gravity enters as a base
  * acceleration. fext may be NULL (no external wrenches).
  * Writes data->X, v, a, f and tau. One sin/cos per revolute joint.
- * Cost O(n). Stack: 464 bytes.
+ * Cost O(n); the Panda (7 joints), instructions per call measured under
+ * qemu (README, make test-firmware): Cortex-M0 fixed 74,100, soft float
+ * 207,700; M3 fixed 15,900, soft float 86,700; M4F and M7 float 6,620.
+ * Stack (painted, tests/firmware): M0 fixed 352 B, M3 fixed 280 B, M3 soft
+ * float 328 B, M4F/M7 float 232 B, M7 double 312 B; x86-64 double 464 B.
  */
 int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
               const mdyn_real *qd, const mdyn_real *qdd, const mdyn_real *fext,
@@ -118,7 +122,10 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
  * 36-40 % of the time of mdyn_rnea on 6- to 8-joint arms (make bench).
  * Writes data->a, f (subtree mass and moment), v (sin, cos of each
  * revolute joint) and tau; never forms the joint transforms data->X.
- * Stack: 384 bytes.
+ * The Panda, instructions per call under qemu (README): Cortex-M0 fixed
+ * 17,100, soft float 60,400; M3 fixed 3,880, soft float 25,300; M4F and M7
+ * float 2,280. Stack (painted): M0 fixed 248 B, M3 fixed 136 B, M3 soft
+ * float 184 B, M4F/M7 float 96 B, M7 double 168 B; x86-64 double 384 B.
  */
 int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
                  mdyn_real *tau);
