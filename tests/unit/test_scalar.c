@@ -342,11 +342,11 @@ static void test_fixed_conversions(void **state)
      * value (NaN to the lower rail). */
     assert_true(mdyn_eq(TR(32768.0), MDYN_REAL_SAT_MAX));
     assert_true(mdyn_eq(TR(1e300), MDYN_REAL_SAT_MAX));
-    assert_true(mdyn_eq(TR(INFINITY), MDYN_REAL_SAT_MAX));
+    assert_true(mdyn_eq(TR((double)INFINITY), MDYN_REAL_SAT_MAX));
     assert_true(mdyn_eq(TR(-32768.0), MDYN_REAL_SAT_MIN));
     assert_true(mdyn_eq(TR(-1e300), MDYN_REAL_SAT_MIN));
-    assert_true(mdyn_eq(TR(-INFINITY), MDYN_REAL_SAT_MIN));
-    assert_true(mdyn_eq(TR(NAN), MDYN_REAL_SAT_MIN));
+    assert_true(mdyn_eq(TR(-(double)INFINITY), MDYN_REAL_SAT_MIN));
+    assert_true(mdyn_eq(TR((double)NAN), MDYN_REAL_SAT_MIN));
     assert_true(mdyn_eq(TR(32767.99997), MDYN_REAL_MAX)); /* nearest is finite */
     assert_false(mdyn_isfinite(TR(32767.99999)));         /* nearest is the rail */
     /* Integers: exact, and rounded to nearest (ties away from zero). */
