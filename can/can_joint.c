@@ -16,6 +16,7 @@
 #define RAD_PER_INC16 MDYN_REAL_C(9.5873799242852576e-5)
 #if MDYN_SCALAR_IS_FIXED
 /* The smallest unit scale Q16.16 holds to 0.05 %: 1000 steps. */
+/* cppcheck-suppress misra-c2012-2.5 */
 #define SCALE_MIN_FIXED MDYN_REAL_C(0.0152587890625)
 #endif
 

@@ -159,7 +159,7 @@ int mdyn_forward_dynamics(const mdyn_model *model, mdyn_fd_data *data, const mdy
     }
     if (rc == MDYN_OK) {
         aba_accelerations(model, data, qdd);
-        if (mdyn_overflow_since(mark) || !mdyni_all_finite(qdd, n)) {
+        if (result_bad(mark, qdd, n) != 0) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

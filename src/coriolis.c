@@ -118,7 +118,7 @@ int mdyn_coriolis_matrix(const mdyn_model *model, mdyn_coriolis_data *data, cons
             mdyni_mat6_to_parent_add(&data->X[i], data->B[i], data->B[jt->parent]);
         }
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(C, n * n)) {
+    if (result_bad(mark, C, n * n) != 0) {
         mdyni_zero(C, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

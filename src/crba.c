@@ -53,7 +53,7 @@ int mdyn_mass_matrix(const mdyn_model *model, mdyn_mass_data *data, const mdyn_r
             mdyni_inertia_to_parent_add(&data->X[i], &data->Ic[i], &data->Ic[jt->parent]);
         }
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(M, n * n)) {
+    if (result_bad(mark, M, n * n) != 0) {
         mdyni_zero(M, n * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

@@ -59,7 +59,7 @@ int mdyn_energy(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, co
             }
             pe = mdyn_sub(pe, mdyn_add(mdyn_mul(jt->body.mass, g[3]), v3_dot(g, jt->body.h)));
         }
-        if (mdyn_overflow_since(mark) || !mdyn_isfinite(ke) || !mdyn_isfinite(pe)) {
+        if ((mdyn_overflow_since(mark) != 0) || !mdyn_isfinite(ke) || !mdyn_isfinite(pe)) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

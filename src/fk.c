@@ -67,7 +67,7 @@ int mdyn_fk(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, int li
         mdyni_joint_xform(&model->joint[j], q[j], &data->X[j]);
         mdyni_pose_step(&data->X[j], R, p);
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(R, 9) || !mdyni_all_finite(p, 3)) {
+    if ((result_bad(mark, R, 9) != 0) || !mdyni_all_finite(p, 3)) {
         return MDYN_ERR_NONFINITE_RESULT;
     }
     return MDYN_OK;

@@ -39,7 +39,7 @@ int mdyn_friction(const mdyn_model *model, const mdyn_real *qd, mdyn_real *tau)
         }
         tau[i] = t;
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
+    if (result_bad(mark, tau, n) != 0) {
         mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

@@ -145,7 +145,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             acc[3] = mdyn_add(acc[3], mdyn_madd(h[2], mh[0], r[2]));
         }
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
+    if (result_bad(mark, tau, n) != 0) {
         mdyni_zero(tau, n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

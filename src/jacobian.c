@@ -81,7 +81,7 @@ int mdyn_jacobian(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, 
             }
         }
     }
-    if (mdyn_overflow_since(mark) || !mdyni_all_finite(J, 6 * n)) {
+    if (result_bad(mark, J, 6 * n) != 0) {
         mdyni_zero(J, 6 * n);
         return MDYN_ERR_NONFINITE_RESULT;
     }

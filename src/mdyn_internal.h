@@ -335,6 +335,13 @@ void mdyni_body_from_parts(const mdyn_inertia *link, const mdyn_inertia *payload
 /* 1 if every one of x[0..n-1] is finite. */
 int mdyni_all_finite(const mdyn_real *x, int n);
 
+/* 1 if a result x[0..n-1] must be refused: not finite, or something
+ * saturated since mark (fixed point; mdyn_overflow_mark). */
+static inline int result_bad(uint32_t mark, const mdyn_real *x, int n)
+{
+    return ((mdyn_overflow_since(mark) != 0) || (mdyni_all_finite(x, n) == 0)) ? 1 : 0;
+}
+
 /* Common prologue: MDYN_ERR_NULL / MDYN_ERR_TOO_MANY_JOINTS or MDYN_OK. */
 static inline int check_model_ptr(const mdyn_model *model, const void *data)
 {

@@ -93,7 +93,7 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, cons
     rc = mdyni_first_nonfinite(n, q, qd, qdd, NULL, fext);
     if (rc == MDYN_OK) {
         mdyni_rnea_core(model, data, q, qd, qdd, fext, tau);
-        if (mdyn_overflow_since(mark) || !mdyni_all_finite(tau, n)) {
+        if (result_bad(mark, tau, n) != 0) {
             rc = MDYN_ERR_NONFINITE_RESULT;
         }
     }

@@ -30,5 +30,6 @@ int64_t mdyn_fixed_mul64(int32_t a, int32_t b)
 #endif
 #else
 /* ISO C wants at least one declaration in a translation unit. */
+/* cppcheck-suppress misra-c2012-2.3 */
 typedef int mdyn_scalar_floating_build;
 #endif

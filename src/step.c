@@ -103,7 +103,7 @@ int mdyn_step(const mdyn_model *model, mdyn_fd_data *data, mdyn_integrator metho
     } else {
         rc = MDYN_ERR_BAD_ARG;
     }
-    if ((rc == MDYN_OK) && (mdyn_overflow_since(mark) || !mdyni_all_finite(qn, model->n) || !mdyni_all_finite(qdn, model->n))) {
+    if ((rc == MDYN_OK) && ((result_bad(mark, qn, model->n) != 0) || !mdyni_all_finite(qdn, model->n))) {
         rc = MDYN_ERR_NONFINITE_RESULT;
     }
     if (rc == MDYN_OK) {

@@ -39,6 +39,7 @@
  * inline). Not on ARMv6-M: there the multiply is a call anyway, and forced
  * inlining costs 15 KB of a 45 KB image for 3 % of speed. */
 #if (defined(__GNUC__) || defined(__clang__)) && !defined(__ARM_ARCH_6M__)
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_FX_INLINE static inline __attribute__((always_inline))
 #else
 #define MDYN_FX_INLINE static inline
@@ -46,6 +47,7 @@
 
 /* The sticky saturation count of the fixed-point build (below); tagged so
  * that libraries of two builds can be linked into one host program. */
+/* cppcheck-suppress misra-c2012-2.5 */
 #define mdyn_fixed_overflow_count MDYN_CORE_API(mdyn_fixed_overflow_count)
 
 #if MDYN_SCALAR_IS_DOUBLE
@@ -64,6 +66,7 @@ typedef double mdyn_real;
  * renormalised (URDF files often give axes with 4-5 significant digits). */
 #define MDYN_AXIS_TOL MDYN_REAL_C(1.0e-6)
 /* The smallest positive step of the type near 1 (used by tolerances). */
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_REAL_EPS MDYN_REAL_C(2.220446049250313e-16)
 #elif MDYN_SCALAR_IS_FLOAT
 typedef float mdyn_real;
@@ -115,6 +118,7 @@ typedef float mdyn_real;
  * a power of two or are of unsigned values.
  */
 #ifndef MDYN_REAL_OPAQUE
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_REAL_OPAQUE 0
 #endif
 #if MDYN_REAL_OPAQUE
@@ -124,16 +128,22 @@ typedef float mdyn_real;
 typedef struct {
     int32_t q;
 } mdyn_real;
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYNI_FX_RAW(a) ((a).q)
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYNI_FX_MK(x) ((mdyn_real){ (int32_t)(x) })
 #else
 typedef int32_t mdyn_real;
 #define MDYNI_FX_RAW(a) (a)
 #define MDYNI_FX_MK(x) ((mdyn_real)(x))
 #endif
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_FIXED_FRAC_BITS 16
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_FIXED_ONE 65536
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_REAL_SAT_MAX MDYNI_FX_MK(INT32_MAX)
+/* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_REAL_SAT_MIN MDYNI_FX_MK(INT32_MIN)
 /* A literal of type mdyn_real: round(x * 2^16), a constant expression
  * usable in static initialisers. |x| must be below 32768 (the compiler's
@@ -155,6 +165,7 @@ extern volatile uint32_t mdyn_fixed_overflow_count;
 /* The slow path of every saturating operation: counts the overflow and
  * returns the rail of the sign. Out of line (src/scalar.c), so that the
  * inline fast paths stay a few instructions long. */
+/* cppcheck-suppress misra-c2012-2.5 */
 #define mdyn_fixed_saturate MDYN_CORE_API(mdyn_fixed_saturate)
 mdyn_real mdyn_fixed_saturate(int negative);
 
@@ -173,6 +184,7 @@ MDYN_FX_INLINE mdyn_real mdyni_fx_sat64(int64_t x)
  * the library's 64x64 multiply (__aeabi_lmul). Elsewhere (SMULL on ARMv7-M,
  * IMUL on x86) the plain product is one instruction. */
 #if defined(__ARM_ARCH_6M__)
+/* cppcheck-suppress misra-c2012-2.5 */
 #define mdyn_fixed_mul64 MDYN_CORE_API(mdyn_fixed_mul64)
 int64_t mdyn_fixed_mul64(int32_t a, int32_t b);
 #endif
@@ -234,50 +246,49 @@ static inline long mdyn_real_round_long(mdyn_real a)
     return (long)((a >= MDYN_REAL_C(0.0)) ? (a + MDYN_REAL_C(0.5)) : (a - MDYN_REAL_C(0.5)));
 }
 #else
-#define R_ MDYNI_FX_RAW
 #if defined(__GNUC__) || defined(__clang__)
 /* One add and a branch on the overflow flag. */
 MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b)
 {
     int32_t r;
-    if (__builtin_add_overflow(R_(a), R_(b), &r)) {
-        return mdyn_fixed_saturate((R_(b) < 0) ? 1 : 0);
+    if (__builtin_add_overflow(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b), &r)) {
+        return mdyn_fixed_saturate((MDYNI_FX_RAW(b) < 0) ? 1 : 0);
     }
     return MDYNI_FX_MK(r);
 }
 MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b)
 {
     int32_t r;
-    if (__builtin_sub_overflow(R_(a), R_(b), &r)) {
-        return mdyn_fixed_saturate((R_(b) > 0) ? 1 : 0);
+    if (__builtin_sub_overflow(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b), &r)) {
+        return mdyn_fixed_saturate((MDYNI_FX_RAW(b) > 0) ? 1 : 0);
     }
     return MDYNI_FX_MK(r);
 }
 #else
-MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) + (int64_t)R_(b)); }
-MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)R_(a) - (int64_t)R_(b)); }
+MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)MDYNI_FX_RAW(a) + (int64_t)MDYNI_FX_RAW(b)); }
+MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)MDYNI_FX_RAW(a) - (int64_t)MDYNI_FX_RAW(b)); }
 #endif
-MDYN_FX_INLINE mdyn_real mdyn_mul(mdyn_real a, mdyn_real b) { return mdyni_fx_narrow16(mdyni_fx_mul64(R_(a), R_(b))); }
-MDYN_FX_INLINE mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)R_(a)); }
+MDYN_FX_INLINE mdyn_real mdyn_mul(mdyn_real a, mdyn_real b) { return mdyni_fx_narrow16(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b))); }
+MDYN_FX_INLINE mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)MDYNI_FX_RAW(a)); }
 /* acc +- a b with one rounding: |acc 2^16| + |a b| < 2^47 + 2^62. */
 MDYN_FX_INLINE mdyn_real mdyn_madd(mdyn_real acc, mdyn_real a, mdyn_real b)
 {
-    return mdyni_fx_narrow16(((int64_t)R_(acc) * 65536) + mdyni_fx_mul64(R_(a), R_(b)));
+    return mdyni_fx_narrow16(((int64_t)MDYNI_FX_RAW(acc) * 65536) + mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)));
 }
 MDYN_FX_INLINE mdyn_real mdyn_msub(mdyn_real acc, mdyn_real a, mdyn_real b)
 {
-    return mdyni_fx_narrow16(((int64_t)R_(acc) * 65536) - mdyni_fx_mul64(R_(a), R_(b)));
+    return mdyni_fx_narrow16(((int64_t)MDYNI_FX_RAW(acc) * 65536) - mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)));
 }
-MDYN_FX_INLINE mdyn_real mdyn_half(mdyn_real a) { return MDYNI_FX_MK(R_(a) / 2); }
+MDYN_FX_INLINE mdyn_real mdyn_half(mdyn_real a) { return MDYNI_FX_MK(MDYNI_FX_RAW(a) / 2); }
 MDYN_FX_INLINE mdyn_real mdyn_abs(mdyn_real a)
 {
-    return mdyni_fx_sat64((R_(a) < 0) ? -(int64_t)R_(a) : (int64_t)R_(a));
+    return mdyni_fx_sat64((MDYNI_FX_RAW(a) < 0) ? -(int64_t)MDYNI_FX_RAW(a) : (int64_t)MDYNI_FX_RAW(a));
 }
 MDYN_FX_INLINE mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
 {
     /* round(a * 2^16 / b): |a * 2^16| < 2^47, so the sum cannot overflow. */
-    const int64_t n = (int64_t)R_(a) * 65536;
-    const int64_t d = (int64_t)R_(b);
+    const int64_t n = (int64_t)MDYNI_FX_RAW(a) * 65536;
+    const int64_t d = (int64_t)MDYNI_FX_RAW(b);
     const int64_t half = ((d < 0) ? -d : d) / 2;
     /* half a divisor away from zero, then C's truncation toward zero */
     return mdyni_fx_sat64(((n < 0) ? (n - half) : (n + half)) / d);
@@ -285,7 +296,7 @@ MDYN_FX_INLINE mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
 MDYN_FX_INLINE mdyn_real mdyn_recip(mdyn_real a) { return mdyn_div(MDYNI_FX_MK(MDYN_FIXED_ONE), a); }
 MDYN_FX_INLINE int mdyn_isfinite(mdyn_real a)
 {
-    return ((R_(a) != INT32_MAX) && (R_(a) != INT32_MIN)) ? 1 : 0;
+    return ((MDYNI_FX_RAW(a) != INT32_MAX) && (MDYNI_FX_RAW(a) != INT32_MIN)) ? 1 : 0;
 }
 static inline mdyn_real mdyn_real_from_double(double x)
 {
@@ -300,11 +311,11 @@ static inline mdyn_real mdyn_real_from_double(double x)
     }
     return MDYNI_FX_MK((y < 0.0) ? (y - 0.5) : (y + 0.5));
 }
-static inline double mdyn_real_to_double(mdyn_real a) { return (double)R_(a) * (1.0 / 65536.0); }
+static inline double mdyn_real_to_double(mdyn_real a) { return (double)MDYNI_FX_RAW(a) * (1.0 / 65536.0); }
 static inline mdyn_real mdyn_real_from_long(long n) { return mdyni_fx_sat64((int64_t)n * 65536); }
 static inline long mdyn_real_round_long(mdyn_real a)
 {
-    const int64_t x = (int64_t)R_(a);
+    const int64_t x = (int64_t)MDYNI_FX_RAW(a);
     const int64_t r = (x >= 0) ? ((x + 32768) / 65536) : -((32768 - x) / 65536);
     return (long)r;
 }
@@ -446,19 +457,19 @@ MDYN_FX_INLINE mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b,
 }
 #endif
 
-/* Comparisons (every build); a struct cannot be compared with <. */
+/* Comparisons (every build); a struct cannot be compared with <. They
+ * return _Bool, MISRA C's essentially Boolean type. */
 #if MDYN_SCALAR_IS_FIXED
-MDYN_FX_INLINE int mdyn_lt(mdyn_real a, mdyn_real b) { return (R_(a) < R_(b)) ? 1 : 0; }
-MDYN_FX_INLINE int mdyn_le(mdyn_real a, mdyn_real b) { return (R_(a) <= R_(b)) ? 1 : 0; }
-MDYN_FX_INLINE int mdyn_eq(mdyn_real a, mdyn_real b) { return (R_(a) == R_(b)) ? 1 : 0; }
-#undef R_
+MDYN_FX_INLINE _Bool mdyn_lt(mdyn_real a, mdyn_real b) { return MDYNI_FX_RAW(a) < MDYNI_FX_RAW(b); }
+MDYN_FX_INLINE _Bool mdyn_le(mdyn_real a, mdyn_real b) { return MDYNI_FX_RAW(a) <= MDYNI_FX_RAW(b); }
+MDYN_FX_INLINE _Bool mdyn_eq(mdyn_real a, mdyn_real b) { return MDYNI_FX_RAW(a) == MDYNI_FX_RAW(b); }
 #else
-static inline int mdyn_lt(mdyn_real a, mdyn_real b) { return (a < b) ? 1 : 0; }
-static inline int mdyn_le(mdyn_real a, mdyn_real b) { return (a <= b) ? 1 : 0; }
-static inline int mdyn_eq(mdyn_real a, mdyn_real b) { return (a == b) ? 1 : 0; }
+static inline _Bool mdyn_lt(mdyn_real a, mdyn_real b) { return a < b; }
+static inline _Bool mdyn_le(mdyn_real a, mdyn_real b) { return a <= b; }
+static inline _Bool mdyn_eq(mdyn_real a, mdyn_real b) { return a == b; }
 #endif
-static inline int mdyn_gt(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a); }
-static inline int mdyn_ge(mdyn_real a, mdyn_real b) { return mdyn_le(b, a); }
+static inline _Bool mdyn_gt(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a); }
+static inline _Bool mdyn_ge(mdyn_real a, mdyn_real b) { return mdyn_le(b, a); }
 static inline mdyn_real mdyn_min(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a) ? b : a; }
 static inline mdyn_real mdyn_max(mdyn_real a, mdyn_real b) { return mdyn_lt(a, b) ? b : a; }
 
