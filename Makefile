@@ -254,7 +254,7 @@ ARM_CC ?= arm-none-eabi-gcc
 cortex-m:
 	@sh tools/ensure-deps.sh cortex-m
 	@for cpu in "cortex-m0 -mfloat-abi=soft" "cortex-m4 -mfloat-abi=hard -mfpu=fpv4-sp-d16"; do \
-	  for s in double float; do \
+	  for s in fixed float double; do \
 	    d=build/arm-$${cpu%% *}-$$s; rm -rf $$d; mkdir -p $$d; \
 	    for f in $(CORE_SRCS); do \
 	      $(ARM_CC) -mcpu=$$cpu -mthumb $(WARN) -Os -ffunction-sections $(INC_CORE) \
