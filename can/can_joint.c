@@ -115,10 +115,15 @@ int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
         }
         break;
     case MDYN_CAN_PROTO_ODRIVE:
+#if MDYN_CAN_WITH_ODRIVE
         if (node > MDYN_ODRIVE_NODE_MAX) {
             ok = 0;
         }
+#else
+        ok = 0; /* compiled out (MDYN_CAN_WITH_ODRIVE) */
+#endif
         break;
+#if MDYN_CAN_WITH_CIA402
     case MDYN_CAN_PROTO_CIA402: {
         const mdyn_cia402_mapping *m =
             (c->cia402_mapping != NULL) ? c->cia402_mapping : mdyn_cia402_default_mapping();
@@ -130,6 +135,7 @@ int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
         }
         break;
     }
+#endif
     default: ok = 0; break;
     }
     return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_CONFIG;

@@ -36,6 +36,29 @@ static int is_mit(const mdyn_can_joint_config *c)
                : 0;
 }
 
+/* The other protocols, 0 when compiled out (MDYN_CAN_WITH_*): every branch
+ * behind them is then dead code, which the compiler drops with the calls
+ * into the codec. */
+static int is_odrive(const mdyn_can_joint_config *c)
+{
+#if MDYN_CAN_WITH_ODRIVE
+    return ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) ? 1 : 0;
+#else
+    (void)c;
+    return 0;
+#endif
+}
+
+static int is_cia402(const mdyn_can_joint_config *c)
+{
+#if MDYN_CAN_WITH_CIA402
+    return ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) ? 1 : 0;
+#else
+    (void)c;
+    return 0;
+#endif
+}
+
 static const mdyn_cia402_mapping *mapping_of(const mdyn_can_joint_config *c)
 {
     return (c->cia402_mapping != NULL) ? c->cia402_mapping : mdyn_cia402_default_mapping();
@@ -72,21 +95,23 @@ static uint32_t joint_uses(const mdyn_can_joint_config *c, id_use *u)
         break;
     default: {
         /* CiA 402 */
-        const mdyn_cia402_mapping *m = mapping_of(c);
+        const mdyn_cia402_mapping *m = (is_cia402(c) != 0) ? mapping_of(c) : NULL;
         uint32_t k;
-        for (k = 0U; k < MDYN_CIA402_N_TPDO; ++k) {
-            if (m->tpdo[k].n_entries != 0U) {
-                const uint32_t id = (uint32_t)m->tpdo[k].cob_base + node;
-                add_use(u, &n, id, id, USE_RX, DISC_NONE);
+        if (m != NULL) {
+            for (k = 0U; k < MDYN_CIA402_N_TPDO; ++k) {
+                if (m->tpdo[k].n_entries != 0U) {
+                    const uint32_t id = (uint32_t)m->tpdo[k].cob_base + node;
+                    add_use(u, &n, id, id, USE_RX, DISC_NONE);
+                }
             }
+            add_use(u, &n, MDYN_CANOPEN_COB_HEARTBEAT + node, MDYN_CANOPEN_COB_HEARTBEAT + node, USE_RX,
+                    DISC_NONE);
+            add_use(u, &n, MDYN_CANOPEN_COB_EMCY + node, MDYN_CANOPEN_COB_EMCY + node, USE_RX, DISC_NONE);
+            add_use(u, &n, (uint32_t)m->rpdo.cob_base + node, (uint32_t)m->rpdo.cob_base + node, USE_TX,
+                    DISC_NONE);
+            add_use(u, &n, MDYN_CANOPEN_COB_NMT, MDYN_CANOPEN_COB_NMT, USE_BROADCAST, DISC_NONE);
+            add_use(u, &n, MDYN_CANOPEN_COB_SYNC, MDYN_CANOPEN_COB_SYNC, USE_BROADCAST, DISC_NONE);
         }
-        add_use(u, &n, MDYN_CANOPEN_COB_HEARTBEAT + node, MDYN_CANOPEN_COB_HEARTBEAT + node, USE_RX,
-                DISC_NONE);
-        add_use(u, &n, MDYN_CANOPEN_COB_EMCY + node, MDYN_CANOPEN_COB_EMCY + node, USE_RX, DISC_NONE);
-        add_use(u, &n, (uint32_t)m->rpdo.cob_base + node, (uint32_t)m->rpdo.cob_base + node, USE_TX,
-                DISC_NONE);
-        add_use(u, &n, MDYN_CANOPEN_COB_NMT, MDYN_CANOPEN_COB_NMT, USE_BROADCAST, DISC_NONE);
-        add_use(u, &n, MDYN_CANOPEN_COB_SYNC, MDYN_CANOPEN_COB_SYNC, USE_BROADCAST, DISC_NONE);
         break;
     }
     }
@@ -116,7 +141,7 @@ static int check_ids(const mdyn_can_joint_config *joints, int n)
     int i;
     int any_cia = 0;
     for (i = 0; i < n; ++i) {
-        if ((uint32_t)joints[i].protocol == MDYN_CAN_PROTO_CIA402) {
+        if (is_cia402(&joints[i]) != 0) {
             any_cia = 1;
         }
     }
@@ -232,11 +257,11 @@ static int owns_id(const mdyn_can_joint_config *c, uint32_t id)
 {
     int owns = 0;
     const uint32_t node = (uint32_t)c->node_id;
-    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+    if (is_odrive(c) != 0) {
         if ((id >> 5U) == node) {
             owns = 1;
         }
-    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
+    } else if (is_cia402(c) != 0) {
         const mdyn_cia402_mapping *m = mapping_of(c);
         uint32_t k;
         if ((id == (MDYN_CANOPEN_COB_HEARTBEAT + node)) || (id == (MDYN_CANOPEN_COB_EMCY + node))) {
@@ -582,13 +607,14 @@ static int handle_frame(mdyn_jointbus *bus, const mdyn_can_frame *f, uint64_t no
     if (j < 0) {
         rc = j;
     } else {
-        const uint32_t proto = (uint32_t)bus->config[j].protocol;
         if (is_mit(&bus->config[j]) != 0) {
             rc = rx_mit(bus, j, f, t);
-        } else if (proto == MDYN_CAN_PROTO_ODRIVE) {
+        } else if (is_odrive(&bus->config[j]) != 0) {
             rc = rx_odrive(bus, j, f, t);
-        } else {
+        } else if (is_cia402(&bus->config[j]) != 0) {
             rc = rx_cia402(bus, j, f, t);
+        } else {
+            rc = MDYN_ERR_CAN_BAD_CONFIG; /* a protocol compiled out */
         }
         if (rc >= 0) {
             mdyn_joint_state *s = &bus->joint[j];
@@ -665,7 +691,7 @@ static int fresh(const mdyn_jointbus *bus, int j, uint64_t now_us)
     if ((s->feedback_count != 0U) && (age(now_us, s->last_feedback_us) <= (uint64_t)c->stale_after_us)) {
         is = 1;
     }
-    if ((is != 0) && ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) && (c->heartbeat_timeout_us != 0U)) {
+    if ((is != 0) && (is_cia402(c) != 0) && (c->heartbeat_timeout_us != 0U)) {
         if ((((uint32_t)s->have & MDYN_JOINT_HAVE_HEARTBEAT) == 0U) ||
             (age(now_us, s->last_heartbeat_us) > (uint64_t)c->heartbeat_timeout_us) ||
             ((uint32_t)s->nmt_state != MDYN_CANOPEN_HB_OPERATIONAL)) {
@@ -781,8 +807,10 @@ static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, mdyn_can_fram
         if ((mask & MDYN_MIT_CLAMP_T) != 0U) {
             *clamped = 1;
         }
-    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+    } else if (is_odrive(c) != 0) {
         rc = mdyn_odrive_encode_set_input_torque(node, raw, f);
+    } else if (is_cia402(c) == 0) {
+        rc = MDYN_ERR_CAN_BAD_CONFIG; /* a protocol compiled out */
     } else {
         int16_t permille = 0;
         int sat = 0;
@@ -843,7 +871,7 @@ static int any_cia402(const mdyn_jointbus *bus)
     int any = 0;
     int j;
     for (j = 0; j < bus->n; ++j) {
-        if ((uint32_t)bus->config[j].protocol == MDYN_CAN_PROTO_CIA402) {
+        if (is_cia402(&bus->config[j]) != 0) {
             any = 1;
         }
     }
@@ -1060,10 +1088,12 @@ static int sequence_step(mdyn_jointbus *bus, int j, int enabling)
     int rc;
     if (is_mit(c) != 0) {
         rc = mit_step(bus, (uint32_t)c->node_id, enabling);
-    } else if ((uint32_t)c->protocol == MDYN_CAN_PROTO_ODRIVE) {
+    } else if (is_odrive(c) != 0) {
         rc = odrive_step(bus, (uint32_t)c->node_id, enabling);
-    } else {
+    } else if (is_cia402(c) != 0) {
         rc = cia402_step(bus, j, enabling);
+    } else {
+        rc = MDYN_ERR_CAN_BAD_CONFIG; /* a protocol compiled out */
     }
     return rc;
 }
@@ -1084,7 +1114,7 @@ static int service_joint(mdyn_jointbus *bus, int j, uint64_t now_us, int *pendin
     } else {
         int cia = 0;
         int due = 0;
-        if ((uint32_t)bus->config[j].protocol == MDYN_CAN_PROTO_CIA402) {
+        if (is_cia402(&bus->config[j]) != 0) {
             cia = 1;
         }
         if ((q->sent == 0U) || (age(now_us, q->sent_us) >= (uint64_t)bus->retry_us)) {
@@ -1162,7 +1192,7 @@ int mdyn_jointbus_request_feedback(mdyn_jointbus *bus, int j)
     if (rc != MDYN_OK) {
         return rc;
     }
-    if ((uint32_t)bus->config[j].protocol != MDYN_CAN_PROTO_ODRIVE) {
+    if (is_odrive(&bus->config[j]) == 0) {
         return MDYN_ERR_BAD_ARG;
     }
     rc = mdyn_odrive_encode_encoder_request((uint32_t)bus->config[j].node_id, &f);

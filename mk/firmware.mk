@@ -23,16 +23,21 @@ FW_CC      ?= arm-none-eabi-gcc
 FW_SIZE    ?= arm-none-eabi-size
 FW_QEMU    ?= qemu-system-arm
 FW_TIMEOUT ?= 300
-FW_TARGETS := m0-fixed m3-fixed m0-float m3-float m4f-float m7-float m7-double
+FW_TARGETS := m0-fixed m3-fixed m0-float m3-float m4f-float m7-float m7-double m3mit-fixed
 
 fw_machine_m0  := microbit
 fw_machine_m3  := mps2-an385
 fw_machine_m4f := mps2-an386
 fw_machine_m7  := mps2-an500
+# m3mit: the M3 built as MIT-only firmware (MDYN_CAN_WITH_CIA402 and
+# MDYN_CAN_WITH_ODRIVE 0); test-firmware checks that its control image links
+# neither codec and prints what that saves.
+fw_machine_m3mit := mps2-an385
 fw_cpu_m0  := -mcpu=cortex-m0 -mthumb -mfloat-abi=soft
 fw_cpu_m3  := -mcpu=cortex-m3 -mthumb -mfloat-abi=soft
 fw_cpu_m4f := -mcpu=cortex-m4 -mthumb -mfloat-abi=hard -mfpu=fpv4-sp-d16
 fw_cpu_m7  := -mcpu=cortex-m7 -mthumb -mfloat-abi=hard -mfpu=fpv5-d16
+fw_cpu_m3mit := $(fw_cpu_m3)
 # The 16 KiB part is built the way its firmware would be: sized for the
 # 7-joint arm it drives, with a 6.4 ms latency histogram (the defaults are
 # 8 joints, 16 bus joints, 20 ms).
@@ -41,6 +46,8 @@ fw_ld_m0   := microbit.ld
 fw_ld_m3   := mps2.ld
 fw_ld_m4f  := mps2.ld
 fw_ld_m7   := mps2.ld
+fw_ld_m3mit := mps2.ld
+fw_size_m3mit := -DMDYN_CAN_WITH_CIA402=0 -DMDYN_CAN_WITH_ODRIVE=0
 
 FW_LIB_SRCS  := $(CORE_SRCS) $(CAN_SRCS) $(CONTROL_SRCS) $(SIM_SRCS)
 FW_BSP_SRCS  := drivers/cortex-m/cortexm.c
@@ -127,6 +134,7 @@ test-firmware: firmware
 	@$(MAKE) --no-print-directory firmware-drivers
 	@sh tests/firmware/run-firmware.sh $(FW_DIR) "$(FW_QEMU)" $(FW_TIMEOUT) \
 	  $(foreach t,$(FW_TARGETS),$(t):$(fw_machine_$(firstword $(subst -, ,$(t)))))
+	@sh tests/firmware/check-mit-only.sh $(FW_DIR)/m3-fixed/gravcomp_mcu.elf $(FW_DIR)/m3mit-fixed/gravcomp_mcu.elf
 	@echo; sh tools/firmware-table.sh $(FW_DIR)
 
 -include $(shell find $(FW_DIR) -name '*.d' 2>/dev/null)

@@ -1,0 +1,60 @@
+#!/bin/sh
+# check_protocols.sh - compile-time protocol selection (mdyn_can_config.h):
+# the CAN layer built with MDYN_CAN_WITH_CIA402=0 and MDYN_CAN_WITH_ODRIVE=0
+# refuses CiA 402 and ODrive joints (config check and joint-bus init) and
+# still drives MIT joints. That such a firmware image links neither codec is
+# checked on the Arm image (tests/firmware/check-mit-only.sh).
+# Usage: sh tests/build/check_protocols.sh BUILD_DIR SCALAR   (from the repository root)
+build=${1:-build}
+stamp="$build/flags.stamp"
+[ -f "$stamp" ] || { echo "check_protocols: FAIL: $stamp not found (build first)"; exit 1; }
+cc=$(sed 's/ .*//' "$stamp")
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT INT TERM
+opts="CC=$cc"
+case "$build" in *-m32*) opts="$opts M32=1" ;; esac
+scalar=${2:-double}
+# shellcheck disable=SC2086
+if ! make --no-print-directory -s $opts SCALAR="$scalar" BUILD="$work/b" \
+    CPPFLAGS="-DMDYN_CAN_WITH_CIA402=0 -DMDYN_CAN_WITH_ODRIVE=0" libs > "$work/make.log" 2>&1; then
+    echo "check_protocols: FAIL: the CAN layer does not build without CiA 402 and ODrive:"; cat "$work/make.log"; exit 1
+fi
+cat > "$work/t.c" <<'CEOF'
+#include <stdio.h>
+#include "mdyn/mdyn_jointbus.h"
+static int ok = 1;
+static void expect(int got, int want, const char *what)
+{
+    if (got != want) {
+        printf("check_protocols: FAIL: %s: %d, want %d\n", what, got, want);
+        ok = 0;
+    }
+}
+static uint64_t clock0(void *ctx) { (void)ctx; return 0U; }
+static int send0(void *ctx, const mdyn_can_frame *f) { (void)ctx; (void)f; return MDYN_OK; }
+static int recv0(void *ctx, mdyn_can_frame *f, uint32_t t) { (void)ctx; (void)f; (void)t; return 0; }
+int main(void)
+{
+    static mdyn_jointbus bus;
+    const mdyn_can_transport tr = {NULL, send0, recv0, clock0};
+    mdyn_can_joint_config c[1];
+    expect(mdyn_can_joint_config_default(&c[0], MDYN_CAN_PROTO_CIA402, 3), MDYN_OK, "CiA 402 defaults");
+    expect(mdyn_can_joint_config_check(&c[0]), MDYN_ERR_CAN_BAD_CONFIG, "CiA 402 joint checked");
+    expect(mdyn_jointbus_init(&bus, c, 1, &tr), MDYN_ERR_CAN_BAD_CONFIG, "CiA 402 bus");
+    expect(mdyn_can_joint_config_default(&c[0], MDYN_CAN_PROTO_ODRIVE, 3), MDYN_OK, "ODrive defaults");
+    expect(mdyn_can_joint_config_check(&c[0]), MDYN_ERR_CAN_BAD_CONFIG, "ODrive joint checked");
+    expect(mdyn_can_joint_config_default(&c[0], MDYN_CAN_PROTO_MIT, 1), MDYN_OK, "MIT defaults");
+    expect(mdyn_can_joint_config_check(&c[0]), MDYN_OK, "MIT joint checked");
+    expect(mdyn_jointbus_init(&bus, c, 1, &tr), MDYN_OK, "MIT bus");
+    return ok ? 0 : 1;
+}
+CEOF
+flags=$(make --no-print-directory -s SCALAR="$scalar" print-CONFIG_DEFS)
+# shellcheck disable=SC2086
+if ! $cc -std=c99 -Wall -Wextra -Werror -Iinclude -Ican/include $flags -DMDYN_CAN_WITH_CIA402=0 -DMDYN_CAN_WITH_ODRIVE=0 \
+    $(case "$build" in *-m32*) echo -m32 ;; esac) "$work/t.c" "$work/b/lib/libmdyn_can.a" "$work/b/lib/libmdyn.a" -lm \
+    -o "$work/t" > "$work/cc.log" 2>&1; then
+    echo "check_protocols: FAIL: the test program does not build:"; cat "$work/cc.log"; exit 1
+fi
+"$work/t" || exit 1
+echo "check_protocols: built without CiA 402 and ODrive, the CAN layer refuses their joints and drives MIT joints"
