@@ -298,7 +298,7 @@ check-opaque:
 
 # The same for the tests and examples: they convert at the boundary with
 # TR()/TD() (tests/support/test_real.h), never by a cast.
-OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(wildcard examples/*.c) examples/firmware/gravcomp_mcu.c tests/firmware/fw_dynamics.c
+OPAQUE_TEST_SRCS := $(wildcard tests/support/*.c) $(TEST_SRCS) $(VCAN_TEST_SRCS) $(wildcard examples/*.c) examples/firmware/gravcomp_mcu.c tests/firmware/fw_dynamics.c
 check-opaque-tests: $(FW_REF)
 	@fail=0; \
 	for f in $(OPAQUE_TEST_SRCS); do $(CC) $(OPAQUE_FLAGS) -D_DEFAULT_SOURCE $(INC_PUBLIC) -Idrivers/stm32-bxcan/include -Idrivers/cortex-m/include -I$(FW_DIR) -DFW_CPU=\"opaque\" -Itests/support -Itests -c $$f || fail=1; done; \

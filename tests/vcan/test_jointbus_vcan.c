@@ -29,6 +29,7 @@
 #include "mdyn/mdyn_candump.h"
 #include "mdyn/mdyn_jointbus.h"
 #include "mdyn/mdyn_socketcan.h"
+#include "test_real.h"
 
 #define IFACE "vcan0"
 
@@ -112,9 +113,9 @@ static void sim_mit_reply(sim *m, int j)
     memset(&r, 0, sizeof(r));
     r.motor_id = (uint8_t)((layout == MDYN_MIT_REPLY_DAMIAO) ? (c->node_id & 0x0Fu) : c->node_id);
     r.error = (uint8_t)((layout == MDYN_MIT_REPLY_DAMIAO) ? ((m->enabled[j] != 0) ? 1u : 0u) : 0u);
-    r.p = (mdyn_real)m->pos[j];
-    r.v = (mdyn_real)m->vel[j];
-    r.t = (mdyn_real)m->torque_in[j];
+    r.p = TR(m->pos[j]);
+    r.v = TR(m->vel[j]);
+    r.t = TR(m->torque_in[j]);
     r.temp_mos = 30u;
     r.temp_rotor = 35u;
     assert_int_equal(mdyn_mit_encode_reply(&c->mit_range, layout, c->reply_id, &r, &f), MDYN_OK);
@@ -132,7 +133,7 @@ static void sim_odrive_feedback(sim *m, int j, int heartbeat)
         assert_int_equal(mdyn_odrive_encode_heartbeat(c->node_id, &hb, &f), MDYN_OK);
         sim_send(m, &f);
     }
-    assert_int_equal(mdyn_odrive_encode_encoder_estimates(c->node_id, (mdyn_real)m->pos[j], (mdyn_real)m->vel[j], &f),
+    assert_int_equal(mdyn_odrive_encode_encoder_estimates(c->node_id, TR(m->pos[j]), TR(m->vel[j]), &f),
                      MDYN_OK);
     sim_send(m, &f);
 }
@@ -194,7 +195,7 @@ static void sim_step(sim *m, uint32_t timeout_us)
                 } else if (kind == (int)MDYN_MIT_SPECIAL_ZERO) {
                     m->pos[j] = 0.0;
                 } else if (mdyn_mit_decode_command(&c->mit_range, &f, &cmd) == MDYN_OK) {
-                    m->torque_in[j] = (double)cmd.t;
+                    m->torque_in[j] = TD(cmd.t);
                     m->commands++;
                 } else {
                     fail_msg("simulated MIT motor: undecodable frame");
@@ -209,7 +210,7 @@ static void sim_step(sim *m, uint32_t timeout_us)
                     sim_odrive_feedback(m, j, 1);
                 } else if ((cmd_id == MDYN_ODRIVE_CMD_SET_INPUT_TORQUE) &&
                            (mdyn_odrive_decode_set_input_torque(&f, &x) == MDYN_OK)) {
-                    m->torque_in[j] = (double)x;
+                    m->torque_in[j] = TD(x);
                     m->commands++;
                     sim_odrive_feedback(m, j, 1);
                 } else if (mdyn_odrive_is_encoder_request(&f) == 1) {
@@ -233,6 +234,22 @@ static void sim_step(sim *m, uint32_t timeout_us)
 }
 
 /* ---- the configuration of the bus under test ---------------------------- */
+
+/* The CiA 402 joint's encoder and the read-back tolerances. The fixed-point
+ * build refuses 2 pi / 4096 rad per increment (101 Q16.16 steps, 0.5 %
+ * off: mdyn_can_joint_config_check) and reads 256 increments per turn, held
+ * to 3.2e-4 relative; its positions are rounded to 1.5e-5. */
+#if MDYN_SCALAR_IS_FIXED
+#define VCAN_COUNTS "256"
+#define VCAN_COUNTS_D 256.0
+#define VCAN_TOL 5e-5
+#define VCAN_REL_CIA 5e-4
+#else
+#define VCAN_COUNTS "4096"
+#define VCAN_COUNTS_D 4096.0
+#define VCAN_TOL 1e-5
+#define VCAN_REL_CIA 0.0
+#endif
 
 static const char bus_text[] =
     "# four joints, one of each protocol\n"
@@ -270,7 +287,7 @@ static const char bus_text[] =
     "protocol = cia402\n"
     "node_id = 4\n"
     "rated_torque = 2.5\n"
-    "encoder_counts = 4096\n"
+    "encoder_counts = " VCAN_COUNTS "\n"
     "torque_limit = 5\n"
     "stale_after_us = 200000\n"
     "heartbeat_timeout_us = 500000\n";
@@ -318,8 +335,8 @@ static int setup(void **state)
     actuators.vel[1] = 2.0;
     actuators.pos[2] = 0.25; /* turns */
     actuators.vel[2] = -0.5;
-    actuators.pos[3] = 1024.0; /* increments: a quarter turn */
-    actuators.vel[3] = 4096.0;
+    actuators.pos[3] = VCAN_COUNTS_D / 4.0; /* increments: a quarter turn */
+    actuators.vel[3] = VCAN_COUNTS_D;
     actuators.sw[3] = 0x0240u; /* switch on disabled */
     return 0;
 }
@@ -360,7 +377,7 @@ static int all_enabled(void)
  * out and feedback in, per protocol, against the simulated actuators. */
 static void test_enable_and_exchange(void **state)
 {
-    const mdyn_real tau[4] = {(mdyn_real)3.0, (mdyn_real)-2.0, (mdyn_real)1.5, (mdyn_real)2.0};
+    const mdyn_real tau[4] = {MDYN_REAL_C(3.0), MDYN_REAL_C(-2.0), MDYN_REAL_C(1.5), MDYN_REAL_C(2.0)};
     mdyn_real q[4];
     mdyn_real qd[4];
     int i;
@@ -385,13 +402,13 @@ static void test_enable_and_exchange(void **state)
     assert_true(fabs(actuators.torque_in[3] - 800.0) < 0.5);
     /* feedback in, SI */
     assert_int_equal(mdyn_jointbus_read(&bus, q, qd, NULL), MDYN_OK);
-    assert_true(fabs((double)q[0] - 0.5) < 0.001);
-    assert_true(fabs((double)q[1] - 0.5) < 0.001);   /* -(-1.0) / 2 */
-    assert_true(fabs((double)qd[1] + 1.0) < 0.02);   /* -(2.0) / 2, 12-bit quantum 0.015 */
-    assert_true(fabs((double)q[2] - (0.25 * 2.0 * M_PI)) < 1e-5);
-    assert_true(fabs((double)qd[2] + (0.5 * 2.0 * M_PI)) < 1e-5);
-    assert_true(fabs((double)q[3] - (M_PI / 2.0)) < 1e-5);
-    assert_true(fabs((double)qd[3] - (2.0 * M_PI)) < 1e-4);
+    assert_true(fabs(TD(q[0]) - 0.5) < 0.001);
+    assert_true(fabs(TD(q[1]) - 0.5) < 0.001);   /* -(-1.0) / 2 */
+    assert_true(fabs(TD(qd[1]) + 1.0) < 0.02);   /* -(2.0) / 2, 12-bit quantum 0.015 */
+    assert_true(fabs(TD(q[2]) - (0.25 * 2.0 * M_PI)) < VCAN_TOL);
+    assert_true(fabs(TD(qd[2]) + (0.5 * 2.0 * M_PI)) < VCAN_TOL);
+    assert_true(fabs(TD(q[3]) - (M_PI / 2.0)) < 1e-5 + (VCAN_REL_CIA * M_PI / 2.0));
+    assert_true(fabs(TD(qd[3]) - (2.0 * M_PI)) < 1e-4 + (VCAN_REL_CIA * 2.0 * M_PI));
     assert_int_equal(mdyn_jointbus_stale_mask(&bus, mdyn_socketcan_now_us()), 0u);
     assert_int_equal(bus.counters.bad_length + bus.counters.bad_value + bus.counters.bad_flags, 0u);
 }
@@ -400,7 +417,7 @@ static void test_enable_and_exchange(void **state)
  * (200 ms), and the others stay fresh. */
 static void test_stale(void **state)
 {
-    const mdyn_real tau[4] = {(mdyn_real)0.0, (mdyn_real)0.0, (mdyn_real)0.0, (mdyn_real)0.0};
+    const mdyn_real tau[4] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     uint64_t t0;
     uint64_t t_stale = 0u;
     int i;
@@ -449,7 +466,7 @@ static void test_cansend_decoded(void **state)
     }
     assert_true(bus.counters.rx_decoded >= dec0 + 1u);
     assert_int_equal(mdyn_jointbus_read(&bus, q, NULL, NULL), MDYN_OK);
-    assert_true(fabs((double)q[0] - (0xC000 * 25.0 / 65535.0 - 12.5)) < 1e-4);
+    assert_true(fabs(TD(q[0]) - (0xC000 * 25.0 / 65535.0 - 12.5)) < 1e-4);
     /* the ID 001 frame is dropped by the kernel filter: no joint listens on it */
     assert_int_equal(bus.counters.unknown_id, unknown0);
 }
@@ -470,17 +487,17 @@ static void test_candump_captures(void **state)
     /* candump in the background, 3 frames on joint j1's command ID only */
     pid = spawn(NULL, path, argv);
     usleep(500000);
-    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, (mdyn_real)1.0), MDYN_OK);
-    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, (mdyn_real)-4.0), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, MDYN_REAL_C(1.0)), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, MDYN_REAL_C(-4.0)), MDYN_OK);
     assert_int_equal(mdyn_jointbus_set_zero(&bus, 0), MDYN_OK);
     /* the expected bytes, from the codec (independently checked by the codec tests) */
     {
         mdyn_mit_command cmd;
         memset(&cmd, 0, sizeof(cmd));
-        cmd.t = (mdyn_real)1.0;
+        cmd.t = MDYN_REAL_C(1.0);
         assert_int_equal(mdyn_mit_encode_command(&cfg.joint[0].mit_range, 1u, &cmd, &f, NULL), MDYN_OK);
         assert_true(mdyn_candump_format_frame(&f, expect[0], sizeof(expect[0])) > 0);
-        cmd.t = (mdyn_real)-4.0;
+        cmd.t = MDYN_REAL_C(-4.0);
         assert_int_equal(mdyn_mit_encode_command(&cfg.joint[0].mit_range, 1u, &cmd, &f, NULL), MDYN_OK);
         assert_true(mdyn_candump_format_frame(&f, expect[1], sizeof(expect[1])) > 0);
         (void)snprintf(expect[2], sizeof(expect[2]), "001#FFFFFFFFFFFFFFFE");
@@ -520,7 +537,7 @@ static void test_candump_log_replay(void **state)
 {
     char dir[256];
     char path[300];
-    const mdyn_real tau[4] = {(mdyn_real)1.0, (mdyn_real)1.0, (mdyn_real)1.0, (mdyn_real)1.0};
+    const mdyn_real tau[4] = {MDYN_REAL_C(1.0), MDYN_REAL_C(1.0), MDYN_REAL_C(1.0), MDYN_REAL_C(1.0)};
     mdyn_jointbus offline;
     mdyn_candump_replay rp;
     mdyn_can_transport t;
@@ -566,7 +583,7 @@ static void test_candump_log_replay(void **state)
     assert_true(n > 50);
     assert_int_equal(mdyn_jointbus_read(&offline, q_off, NULL, NULL), MDYN_OK);
     for (i = 0; i < 4; i++) {
-        assert_true(fabs((double)q_off[i] - (double)q_live[i]) < 1e-6);
+        assert_true(fabs(TD(q_off[i]) - TD(q_live[i])) < 1e-6);
     }
     assert_int_equal(offline.counters.bad_length + offline.counters.bad_value, 0u);
 }
@@ -575,7 +592,7 @@ static void test_candump_log_replay(void **state)
  * does not change the decoded state and does not stall the control loop. */
 static void test_cangen_flood(void **state)
 {
-    const mdyn_real tau[4] = {(mdyn_real)0.5, (mdyn_real)0.5, (mdyn_real)0.5, (mdyn_real)0.5};
+    const mdyn_real tau[4] = {MDYN_REAL_C(0.5), MDYN_REAL_C(0.5), MDYN_REAL_C(0.5), MDYN_REAL_C(0.5)};
     mdyn_real q0[4];
     mdyn_real q1[4];
     uint64_t t0;
@@ -602,7 +619,7 @@ static void test_cangen_flood(void **state)
     stop(pid, SIGTERM);
     assert_int_equal(mdyn_jointbus_read(&bus, q1, NULL, NULL), MDYN_OK);
     for (i = 0; i < 4; i++) {
-        assert_true(fabs((double)q1[i] - (double)q0[i]) < 1e-6);
+        assert_true(fabs(TD(q1[i]) - TD(q0[i])) < 1e-6);
     }
     print_message("flood: worst cycle %lu us, %lu commands answered, unknown IDs %u\n", (unsigned long)worst,
                   actuators.commands - cmd0, (unsigned int)bus.counters.unknown_id);
@@ -615,7 +632,7 @@ static void test_cangen_flood(void **state)
  * reopens, and feedback is fresh again. */
 static void test_down_up(void **state)
 {
-    const mdyn_real tau[4] = {(mdyn_real)0.0, (mdyn_real)0.0, (mdyn_real)0.0, (mdyn_real)0.0};
+    const mdyn_real tau[4] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     int i;
     (void)state;
     if (geteuid() != 0) {
