@@ -64,7 +64,7 @@ int main(void)
     if ((mdyn_model_lecture_point_mass(&m) != MDYN_OK) || (mdyn_gravity(&m, &d, q, g) != MDYN_OK)) {
         return 1;
     }
-    printf("gravity %g %g\n", (double)g[0], (double)g[1]);
+    printf("gravity %g %g\n", mdyn_real_to_double(g[0]), mdyn_real_to_double(g[1]));
     return 0;
 }
 EOF

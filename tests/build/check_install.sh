@@ -143,8 +143,12 @@ awk '/<!-- sample: app.c/ { found = 1; next }
 [ -s "$work/app.c" ] || fail "README.md has no code block after a '<!-- sample: app.c' marker"
 run_sh "$cc app.c \$(pkg-config --cflags --libs mdyn) -o app"
 run_sh ./app
-[ "$out" = "tau = (-9.3195, -1.4715) N m" ] ||
-    fail "./app (the README's sample): expected 'tau = (-9.3195, -1.4715) N m' as the README says, got: $out"
+# The README gives the double and float output, and the fixed-point one
+# (inputs rounded to 2^-16).
+want="tau = (-9.3195, -1.4715) N m"
+[ "$scalar" != fixed ] || want="tau = (-9.3193, -1.4714) N m"
+[ "$out" = "$want" ] ||
+    fail "./app (the README's sample): expected '$want' as the README says, got: $out"
 
 # ---- (b) the joint bus through pkg-config mdyn-can -------------------------
 cat > "$work/bus.c" <<'EOF'
@@ -176,8 +180,8 @@ int bus_check(void)
     }
     memset(&reply, 0, sizeof reply);
     reply.motor_id = 1;
-    reply.p = (mdyn_real)0.5;
-    reply.t = (mdyn_real)0.25;
+    reply.p = MDYN_REAL_C(0.5);
+    reply.t = MDYN_REAL_C(0.25);
     rc = mdyn_mit_encode_reply(&joint.mit_range, MDYN_MIT_REPLY_ORIGINAL, joint.reply_id, &reply, &frame);
     if (rc != MDYN_OK) {
         fprintf(stderr, "mdyn_mit_encode_reply: %d\n", rc);
@@ -189,9 +193,11 @@ int bus_check(void)
         return 1;
     }
     q = bus.joint[0].position;
-    printf("joint 0: q = %.4f rad, fresh %d, frames decoded %u\n", (double)q,
+    printf("joint 0: q = %.4f rad, fresh %d, frames decoded %u\n", mdyn_real_to_double(q),
            mdyn_jointbus_is_fresh(&bus, 0, 1000u), (unsigned)bus.counters.rx_decoded);
-    return (q > (mdyn_real)0.49 && q < (mdyn_real)0.51 && mdyn_jointbus_is_fresh(&bus, 0, 1000u) == 1) ? 0 : 1;
+    return (mdyn_gt(q, MDYN_REAL_C(0.49)) && mdyn_lt(q, MDYN_REAL_C(0.51)) && mdyn_jointbus_is_fresh(&bus, 0, 1000u) == 1)
+               ? 0
+               : 1;
 }
 
 #ifndef BUS_NO_MAIN

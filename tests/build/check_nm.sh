@@ -3,7 +3,8 @@
 # sine and cosine. Lists the undefined symbols of every object in
 # BUILD_DIR/libmdyn.a and fails (exit 1) on any symbol that is not defined
 # by the library itself and not in the allowed set:
-#   libm: sin cos sincos (double build), sinf cosf sincosf (float build);
+#   libm: sin cos sincos (double build), sinf cosf sincosf (float build),
+#   none (fixed point);
 #   compiler, sanitizer and coverage runtime: __asan_* __ubsan_*
 #   __sanitizer_* __gcov_* (instrumented builds only),
 #   __stack_chk_*, memset memcpy memmove (emitted for struct copies and
@@ -21,7 +22,9 @@ NM=${NM:-nm}
 case "$scalar" in
 double) libm="sin cos sincos"; other="sinf cosf sincosf" ;;
 float) libm="sinf cosf sincosf"; other="sin cos sincos" ;;
-*) echo "check_nm: FAIL: unknown scalar '$scalar' (double or float)"; exit 1 ;;
+# fixed point reduces every angle itself: no libm at all
+fixed) libm=""; other="sin cos sincos sinf cosf sincosf" ;;
+*) echo "check_nm: FAIL: unknown scalar '$scalar' (double, float or fixed)"; exit 1 ;;
 esac
 
 if [ ! -f "$lib" ]; then
