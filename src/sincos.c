@@ -6,7 +6,8 @@
  * significant bits that k times them is exact for the |k| this range allows,
  * so r keeps full precision. On |r| <= pi/4 the Taylor series of sin to r^17
  * and of cos to r^16 (double; r^11 and r^10 for float) truncate below half an
- * ulp. The quadrant k mod 4 then swaps and negates the two.
+ * ulp. The quadrant k mod 4 then swaps and negates the two. The fixed-point
+ * build uses a table instead (below).
  */
 #include "mdyn_internal.h"
 

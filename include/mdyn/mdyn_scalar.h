@@ -1,20 +1,22 @@
 /*
  * mdyn_scalar.h - the scalar layer.
  *
- * Every arithmetic operation of the algorithms goes through these functions,
- * so that the number type can change (double, float, later fixed point)
- * without touching the algorithms. For the floating-point backends they are
- * trivial inline functions that the compiler folds away.
+ * Every arithmetic operation, comparison, literal and conversion of a real
+ * goes through these functions and macros, so that the number type can
+ * change (double, float or Q16.16 fixed point, MDYN_SCALAR) without
+ * touching the algorithms; make check-opaque compiles every layer with
+ * mdyn_real an opaque struct to keep it so. For the floating-point backends
+ * they are trivial inline functions that the compiler folds away; the
+ * fixed-point backend is documented below (scaling, rounding, saturation).
  *
- * libm: the library needs libm only for sin and cos (sinf and cosf in the
- * float build), and calls them only for angles beyond 1e6 rad (see
- * mdyn_sincos). It never calls sqrt, exp, pow or any other libm function.
- * In the core, real division appears only through mdyn_recip, outside the
+ * libm: the floating-point builds need libm only for sin and cos (sinf and
+ * cosf in the float build), and call them only for angles beyond 1e6 rad
+ * (1e3 rad in float; see mdyn_sincos); the fixed-point build never calls
+ * libm. No build calls sqrt, exp, pow or any other libm function. In the
+ * core, real division appears only through mdyn_recip, outside the
  * per-joint hot loops except once per joint in forward dynamics (the
- * articulated inertia pivot). The CAN layer still divides reals directly
- * in seven places (the unit conversions of can_joint.c and the MIT
- * quantisation of can_mit.c); they move behind the scalar layer with the
- * fixed-point build.
+ * articulated inertia pivot); the CAN layer's unit conversions and the MIT
+ * quantiser divide through mdyn_div and mdyn_real_to_count.
  */
 #ifndef MDYN_SCALAR_H
 #define MDYN_SCALAR_H
@@ -513,7 +515,9 @@ static inline int mdyn_overflow_since(uint32_t mark)
  * library's only libm calls - or, built with MDYN_SINCOS_LIBM 0 (firmware
  * that should not link libm: 4.3 KB of newlib on a Cortex-M4F), give NaN,
  * so that every algorithm reports MDYN_ERR_NONFINITE_RESULT for a joint
- * angle beyond the range. No joint reaches 1e3 rad.
+ * angle beyond the range. No joint reaches 1e3 rad. Fixed point: a
+ * quarter-wave table with linear interpolation, within 1.3e-5 over the
+ * whole Q16.16 range, no libm and no range limit (src/sincos.c).
  * void: cannot fail; s and c must not be NULL.
  */
 void mdyn_sincos(mdyn_real angle, mdyn_real *s, mdyn_real *c);

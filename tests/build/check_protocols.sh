@@ -11,8 +11,12 @@ stamp="$build/flags.stamp"
 cc=$(sed 's/ .*//' "$stamp")
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT INT TERM
-opts="CC=$cc"
+# The library's settings, as its flags name them.
+setting() { sed -n "s/.*-D$1=\([^ ]*\).*/\1/p" "$stamp"; }
+opts="CC=$cc MAX_DOF=$(setting MDYN_MAX_DOF) JOINTBUS_MAX_JOINTS=$(setting MDYN_JOINTBUS_MAX_JOINTS)"
+opts="$opts GRAVCOMP_HIST_BINS=$(setting MDYN_GRAVCOMP_HIST_BINS)"
 case "$build" in *-m32*) opts="$opts M32=1" ;; esac
+case "$build" in *-san*) opts="$opts SANITIZE=1" ;; esac
 scalar=${2:-double}
 # shellcheck disable=SC2086
 if ! make --no-print-directory -s $opts SCALAR="$scalar" BUILD="$work/b" \
@@ -49,11 +53,14 @@ int main(void)
     return ok ? 0 : 1;
 }
 CEOF
-flags=$(make --no-print-directory -s SCALAR="$scalar" print-CONFIG_DEFS)
+# The build's own compiler and flags (flags.stamp is "CC CPPFLAGS CFLAGS |
+# LDFLAGS | LDLIBS"), so that a sanitizer or 32-bit build links its runtime.
+compile=$(sed 's/ | .*//' "$stamp")
+ldflags=$(sed 's/^[^|]*| \([^|]*\)|.*/\1/' "$stamp")
+ldlibs=$(sed 's/.*| //' "$stamp")
 # shellcheck disable=SC2086
-if ! $cc -std=c99 -Wall -Wextra -Werror -Iinclude -Ican/include $flags -DMDYN_CAN_WITH_CIA402=0 -DMDYN_CAN_WITH_ODRIVE=0 \
-    $(case "$build" in *-m32*) echo -m32 ;; esac) "$work/t.c" "$work/b/lib/libmdyn_can.a" "$work/b/lib/libmdyn.a" -lm \
-    -o "$work/t" > "$work/cc.log" 2>&1; then
+if ! $compile -Iinclude -Ican/include -DMDYN_CAN_WITH_CIA402=0 -DMDYN_CAN_WITH_ODRIVE=0 "$work/t.c" \
+    "$work/b/lib/libmdyn_can.a" "$work/b/lib/libmdyn.a" $ldflags $ldlibs -o "$work/t" > "$work/cc.log" 2>&1; then
     echo "check_protocols: FAIL: the test program does not build:"; cat "$work/cc.log"; exit 1
 fi
 "$work/t" || exit 1
