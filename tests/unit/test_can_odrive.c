@@ -284,13 +284,13 @@ static void test_f32_special(void **state)
     uint8_t b[4];
     mdyn_real x = MDYN_REAL_C(0.0);
     (void)state;
-    assert_int_equal(mdyn_can_put_f32le(TR(FLT_MAX), b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(TR((double)FLT_MAX), b), MDYN_OK);
     assert_int_equal(le32(b), 0x7F7FFFFF);
     assert_int_equal(mdyn_can_put_f32le(TR(-0.0), b), MDYN_OK);
     assert_int_equal(le32(b), 0x80000000u);
     assert_int_equal(mdyn_can_put_f32le(MDYN_REAL_C(0.0), b), MDYN_OK);
     assert_int_equal(le32(b), 0);
-    assert_int_equal(mdyn_can_put_f32le(TR(FLT_MIN), b), MDYN_OK);
+    assert_int_equal(mdyn_can_put_f32le(TR((double)FLT_MIN), b), MDYN_OK);
     assert_int_equal(le32(b), 0x00800000);
     assert_int_equal(mdyn_can_put_f32le(MDYN_REAL_C(1e-40), b), MDYN_OK);
     assert_int_equal(le32(b), 0x000116C2);
