@@ -96,8 +96,8 @@ static uint32_t joint_uses(const mdyn_can_joint_config *c, id_use *u)
     default: {
         /* CiA 402 */
         const mdyn_cia402_mapping *m = (is_cia402(c) != 0) ? mapping_of(c) : NULL;
-        uint32_t k;
         if (m != NULL) {
+            uint32_t k;
             for (k = 0U; k < MDYN_CIA402_N_TPDO; ++k) {
                 if (m->tpdo[k].n_entries != 0U) {
                     const uint32_t id = (uint32_t)m->tpdo[k].cob_base + node;
