@@ -198,19 +198,3 @@ double tu_rel_err_d(const mdyn_real *a, const double *b, size_t n, double floor)
     }
     return num / den;
 }
-
-void tu_to_real(const double *x, mdyn_real *y, int n)
-{
-    int k;
-    for (k = 0; k < n; ++k) {
-        y[k] = TR(x[k]);
-    }
-}
-
-void tu_to_double(const mdyn_real *y, double *x, int n)
-{
-    int k;
-    for (k = 0; k < n; ++k) {
-        x[k] = TD(y[k]);
-    }
-}

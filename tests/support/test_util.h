@@ -27,9 +27,6 @@
 #define TU_TOL_LOOSE 1e-2
 #endif
 
-/* Arrays: y[k] = TR(x[k]), x[k] = TD(y[k]). */
-void tu_to_real(const double *x, mdyn_real *y, int n);
-void tu_to_double(const mdyn_real *y, double *x, int n);
 
 /* Seeds the generator (splitmix64); every suite seeds explicitly. */
 void tu_seed(uint64_t seed);
