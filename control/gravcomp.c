@@ -359,10 +359,15 @@ uint32_t mdyn_gravcomp_latency_percentile(const mdyn_gravcomp_stats *stats, uint
         acc += stats->latency_hist[b];
         if ((acc * 1000U) >= (total * (uint64_t)permille)) {
             found = 1;
-            /* upper edge of the bin; the open last bin reports its lower edge */
-            result = b * MDYN_GRAVCOMP_HIST_BIN_US;
+            /* The upper edge of the bin bounds the percentile. The last bin
+             * is open: there the only true bound is the maximum seen. */
             if (b < ((uint32_t)MDYN_GRAVCOMP_HIST_BINS - 1U)) {
-                result += MDYN_GRAVCOMP_HIST_BIN_US;
+                result = (b + 1U) * MDYN_GRAVCOMP_HIST_BIN_US;
+                if (result > stats->latency_max_us) {
+                    result = stats->latency_max_us;
+                }
+            } else {
+                result = stats->latency_max_us;
             }
         }
     }

@@ -392,8 +392,15 @@ static void test_stats_and_config_errors(void **state)
     memset(&st, 0, sizeof st);
     for (i = 0; i < 90; ++i) st.latency_hist[1]++; /* 100..200 us */
     for (i = 0; i < 10; ++i) st.latency_hist[5]++; /* 500..600 us */
+    st.latency_max_us = 580;
     assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 500), 200);
-    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 990), 600);
+    /* The bin's upper edge, 600, is above the maximum seen: the maximum. */
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 990), 580);
+    /* A percentile in the open last bin is bounded by the maximum only. */
+    for (i = 0; i < 20; ++i) st.latency_hist[MDYN_GRAVCOMP_HIST_BINS - 1]++;
+    st.latency_max_us = 113000;
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 500), 200);
+    assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 990), 113000);
     memset(&st, 0, sizeof st);
     assert_int_equal((int)mdyn_gravcomp_latency_percentile(&st, 500), 0);
     /* Invalid configurations and arguments. */

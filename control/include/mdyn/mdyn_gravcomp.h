@@ -158,8 +158,11 @@ int mdyn_gravcomp_set_payload(mdyn_gravcomp *gc, int link, mdyn_real mass, const
 
 /*
  * The latency below which `permille` of the recorded cycles fall (e.g. 500
- * for p50, 990 for p99), from the histogram, in microseconds (the upper
- * edge of the bin; the last bin reports its lower edge). 0 with no cycles.
+ * for p50, 990 for p99), from the histogram, in microseconds: an upper
+ * bound, the upper edge of the bin the percentile falls in or
+ * stats->latency_max_us if that is smaller. In the open last bin (latencies
+ * of MDYN_GRAVCOMP_HIST_BINS * MDYN_GRAVCOMP_HIST_BIN_US and more) the bound
+ * is latency_max_us. 0 with no cycles. O(MDYN_GRAVCOMP_HIST_BINS).
  */
 uint32_t mdyn_gravcomp_latency_percentile(const mdyn_gravcomp_stats *stats, uint32_t permille);
 
