@@ -66,6 +66,11 @@ int mdyn_simarm_init(mdyn_simarm *sim, const mdyn_model *model, const mdyn_simar
     sim->t_us = 0U;
     sim->start_us = 0U;
     sim->running = 0U;
+    sim->push_link = -1;
+    for (j = 0; j < 3; ++j) {
+        sim->push_force[j] = ZERO;
+        sim->push_point[j] = ZERO;
+    }
     sim->stats.commands = 0U;
     sim->stats.specials = 0U;
     sim->stats.ignored = 0U;
@@ -165,6 +170,35 @@ static void actuator_torques(mdyn_simarm *sim)
     }
 }
 
+/* The push as the wrench on its link (fext layout of mdyn_dynamics.h):
+ * f = R^T F in the joint frame, moment point x f about its origin. */
+static int push_wrench(mdyn_simarm *sim, mdyn_real fext[6 * MDYN_MAX_DOF])
+{
+    mdyn_real R[9];
+    mdyn_real p[3];
+    mdyn_real f[3];
+    const mdyn_real *c = sim->push_point;
+    const int k = 6 * sim->push_link;
+    int i;
+    const int rc = mdyn_fk(sim->model, &sim->kin, sim->q, sim->push_link, R, p);
+    if (rc != MDYN_OK) {
+        return rc;
+    }
+    for (i = 0; i < 6 * MDYN_MAX_DOF; ++i) {
+        fext[i] = ZERO;
+    }
+    for (i = 0; i < 3; ++i) {
+        f[i] = mdyn_dot3(R[i], sim->push_force[0], R[3 + i], sim->push_force[1], R[6 + i], sim->push_force[2]);
+    }
+    fext[k + 0] = f[0];
+    fext[k + 1] = f[1];
+    fext[k + 2] = f[2];
+    fext[k + 3] = mdyn_sub(mdyn_mul(c[1], f[2]), mdyn_mul(c[2], f[1]));
+    fext[k + 4] = mdyn_sub(mdyn_mul(c[2], f[0]), mdyn_mul(c[0], f[2]));
+    fext[k + 5] = mdyn_sub(mdyn_mul(c[0], f[1]), mdyn_mul(c[1], f[0]));
+    return MDYN_OK;
+}
+
 /* One step of dt: symplectic Euler with viscous friction in the torque and
  * Coulomb friction as a bounded velocity impulse per joint. */
 static int physics_step(mdyn_simarm *sim, mdyn_real dt)
@@ -173,12 +207,19 @@ static int physics_step(mdyn_simarm *sim, mdyn_real dt)
     mdyn_real net[MDYN_MAX_DOF];
     mdyn_real qdd[MDYN_MAX_DOF];
     mdyn_real M[MDYN_MAX_DOF * MDYN_MAX_DOF];
-    int rc;
+    mdyn_real fext[6 * MDYN_MAX_DOF];
+    int rc = MDYN_OK;
     int j;
     for (j = 0; j < MDYN_MAX_DOF; ++j) {
         net[j] = (j < n) ? mdyn_msub(sim->tau[j], sim->cfg.viscous, sim->qd[j]) : ZERO;
     }
-    rc = mdyn_forward_dynamics(sim->model, &sim->fd, sim->q, sim->qd, net, NULL, qdd);
+    if (sim->push_link >= 0) {
+        rc = push_wrench(sim, fext);
+    }
+    if (rc == MDYN_OK) {
+        rc = mdyn_forward_dynamics(sim->model, &sim->fd, sim->q, sim->qd, net, (sim->push_link >= 0) ? fext : NULL,
+                                   qdd);
+    }
     if (rc == MDYN_OK) {
         rc = mdyn_mass_matrix(sim->model, &sim->mass, sim->q, M);
     }
@@ -241,6 +282,35 @@ int mdyn_simarm_pause(mdyn_simarm *sim, uint64_t gap_us)
     if (gap_us > sim->stats.stall_max_us) {
         sim->stats.stall_max_us = gap_us;
     }
+    return MDYN_OK;
+}
+
+int mdyn_simarm_set_external_force(mdyn_simarm *sim, int link, const mdyn_real force[3], const mdyn_real point[3])
+{
+    int i;
+    if (sim == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    if ((link < -1) || (link >= sim->model->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    if (link < 0) {
+        sim->push_link = -1;
+        return MDYN_OK;
+    }
+    if ((force == NULL) || (point == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    for (i = 0; i < 3; ++i) {
+        if (!mdyn_isfinite(force[i]) || !mdyn_isfinite(point[i])) {
+            return MDYN_ERR_NONFINITE_ARG;
+        }
+    }
+    for (i = 0; i < 3; ++i) {
+        sim->push_force[i] = force[i];
+        sim->push_point[i] = point[i];
+    }
+    sim->push_link = link;
     return MDYN_OK;
 }
 

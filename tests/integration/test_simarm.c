@@ -207,6 +207,121 @@ static void test_watchdog_and_motor_mode(void **state)
     }
 }
 
+/* The push is the wrench J^T F: from rest, without gravity or friction, one
+ * step gives qd = dt M^-1 J^T F, with J the point Jacobian (an identity
+ * between mdyn_fk + fext in the forward dynamics and mdyn_jacobian). */
+static void test_push_is_jacobian_transpose(void **state)
+{
+    static mdyn_data kin;
+    static mdyn_fd_data fd;
+    mdyn_simarm_config scfg;
+    const mdyn_mit_range *range = mdyn_mit_find_range(NULL, 0, "ak80-9");
+    const mdyn_real zero_g[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
+    const mdyn_real force[3] = {MDYN_REAL_C(3.0), MDYN_REAL_C(-2.0), MDYN_REAL_C(5.0)};
+    const mdyn_real point[3] = {MDYN_REAL_C(0.02), MDYN_REAL_C(-0.01), MDYN_REAL_C(0.1)};
+    mdyn_real J[6 * MDYN_MAX_DOF];
+    mdyn_real tau[MDYN_MAX_DOF];
+    mdyn_real zeros[MDYN_MAX_DOF] = {MDYN_REAL_C(0.0)};
+    mdyn_real qdd[MDYN_MAX_DOF];
+    double worst = 0.0, scale = 0.0;
+    int i, j;
+    (void)state;
+    assert_int_equal(mdyn_model_by_name("panda", &plant), MDYN_OK);
+    assert_int_equal(mdyn_model_set_gravity(&plant, zero_g), MDYN_OK);
+    mdyn_simarm_config_default(&scfg, range);
+    scfg.coulomb = MDYN_REAL_C(0.0);
+    scfg.viscous = MDYN_REAL_C(0.0);
+    assert_int_equal(mdyn_simarm_init(&sim, &plant, &scfg, panda_q0), MDYN_OK);
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, 6, force, point), MDYN_OK);
+    /* The first command starts the clock; out of motor mode it applies no torque. */
+    {
+        mdyn_can_frame cmd, reply;
+        const mdyn_mit_command c = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
+                                    MDYN_REAL_C(0.0)};
+        assert_int_equal(mdyn_mit_encode_command(&scfg.range, 1, &c, &cmd, NULL), MDYN_OK);
+        assert_int_equal(mdyn_simarm_handle_frame(&sim, &cmd, 1000000u, &reply), 1);
+    }
+    assert_int_equal(mdyn_simarm_advance(&sim, 1000000u + scfg.physics_dt_us), MDYN_OK);
+    assert_int_equal((int)sim.stats.steps, 1);
+    assert_int_equal(mdyn_jacobian(&plant, &kin, panda_q0, 6, point, J), MDYN_OK);
+    for (j = 0; j < plant.n; ++j) {
+        double t = 0.0;
+        for (i = 0; i < 3; ++i) t += TD(J[(i * plant.n) + j]) * TD(force[i]);
+        tau[j] = TR(t);
+    }
+    assert_int_equal(mdyn_forward_dynamics(&plant, &fd, panda_q0, zeros, tau, NULL, qdd), MDYN_OK);
+    for (j = 0; j < plant.n; ++j) {
+        const double expect = TD(qdd[j]) * (double)scfg.physics_dt_us * 1e-6;
+        worst = fmax(worst, fabs(TD(sim.qd[j]) - expect));
+        scale = fmax(scale, fabs(expect));
+    }
+    print_message("push vs J^T F after one step: %.3g of the largest qd %.3g rad/s\n", worst / scale, scale);
+    /* Measured: 2e-15 (double), 6e-7 (float), 7.5e-3 (fixed: after one
+     * step qd is 0.01 rad/s, about 700 steps of Q16.16, and the two paths
+     * round differently) of the largest joint velocity. */
+    assert_true(scale > 1e-4);
+#if MDYN_SCALAR_IS_DOUBLE
+    assert_true(worst <= scale * 1e-12);
+#elif MDYN_SCALAR_IS_FLOAT
+    assert_true(worst <= scale * 1e-4);
+#else
+    assert_true(worst <= scale * 2e-2);
+#endif
+    /* Arguments. */
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, 7, force, point), MDYN_ERR_BAD_INDEX);
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, 6, NULL, point), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_simarm_set_external_force(NULL, 6, force, point), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, -1, NULL, NULL), MDYN_OK);
+    assert_int_equal(sim.push_link, -1);
+}
+
+/* Hand guiding, the reason for gravity compensation: a push moves the
+ * compensated arm, and once it ends the arm stays where it was left
+ * (friction takes its momentum); with the controller's gravity 5 % low it
+ * does not stay. */
+static double push_and_release(double g_scale, double *moved)
+{
+    /* Upwards: against gravity, so that the loaded joints move and the base
+     * joint (its axis vertical) does not. */
+    const mdyn_real force[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(4.0)};
+    const mdyn_real point[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.1)};
+    mdyn_real q_left[MDYN_MAX_DOF];
+    mdyn_real g[3];
+    int k;
+    setup_loop("panda", panda_q0, MDYN_REAL_C(60.0));
+    /* Joint friction near rest as Gaz et al. 2019 identified it on the
+     * Panda (saturation about 0.5 N m, slope about 0.6 N m s/rad); the
+     * momentum of the push is what friction has to take. */
+    sim.cfg.coulomb = MDYN_REAL_C(0.5);
+    sim.cfg.viscous = MDYN_REAL_C(0.6);
+    for (k = 0; k < 3; ++k) g[k] = TR(g_scale * TD(ctl_model.gravity[k]));
+    assert_int_equal(mdyn_model_set_gravity(&ctl_model, g), MDYN_OK);
+    (void)run_loop(0.2, panda_q0, 1);
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, 6, force, point), MDYN_OK);
+    (void)run_loop(1.0, panda_q0, 1);
+    assert_int_equal(mdyn_simarm_set_external_force(&sim, -1, NULL, NULL), MDYN_OK);
+    (void)run_loop(0.5, panda_q0, 1); /* friction stops it */
+    *moved = 0.0;
+    for (k = 0; k < plant.n; ++k) {
+        q_left[k] = sim.q[k];
+        *moved = fmax(*moved, fabs(TD(sim.q[k]) - TD(panda_q0[k])));
+    }
+    return run_loop(2.0, q_left, 1);
+}
+
+static void test_hand_guiding(void **state)
+{
+    double moved, drift;
+    (void)state;
+    drift = push_and_release(1.0, &moved);
+    print_message("panda, 4 N push for 1 s: moved %.3f rad, then drifts %.5f rad in 2 s\n", moved, drift);
+    assert_true(moved > 0.05);
+    assert_true(drift < 0.01);
+    drift = push_and_release(0.95, &moved);
+    print_message("... controller gravity 5 %% low: moved %.3f rad, then drifts %.4f rad in 2 s\n", moved, drift);
+    assert_true(drift > 0.05);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -214,6 +329,8 @@ int main(void)
         cmocka_unit_test(test_wrong_model_drifts),
         cmocka_unit_test(test_uncompensated_arm_falls),
         cmocka_unit_test(test_watchdog_and_motor_mode),
+        cmocka_unit_test(test_push_is_jacobian_transpose),
+        cmocka_unit_test(test_hand_guiding),
     };
     return cmocka_run_group_tests_name("simarm", tests, NULL, NULL);
 }

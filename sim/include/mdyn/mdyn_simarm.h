@@ -38,6 +38,7 @@
 #define mdyn_simarm_advance MDYN_SIM_API(mdyn_simarm_advance)
 #define mdyn_simarm_pause MDYN_SIM_API(mdyn_simarm_pause)
 #define mdyn_simarm_set_silent MDYN_SIM_API(mdyn_simarm_set_silent)
+#define mdyn_simarm_set_external_force MDYN_SIM_API(mdyn_simarm_set_external_force)
 
 /* Link-time configuration guard (mdyn_config.h): the simulator's structs
  * hold models and per-joint arrays, so its symbols carry the core's settings
@@ -83,6 +84,13 @@ typedef struct mdyn_simarm {
     uint64_t t_us;                /* physics time */
     uint64_t start_us;            /* physics time of the first command */
     uint8_t running;              /* 1 once the first command arrived */
+    /* An external force (a hand pushing): push_force in the base frame, N,
+     * acting at push_point of link push_link (its joint frame); link -1 =
+     * none. */
+    int push_link;
+    mdyn_real push_force[3];
+    mdyn_real push_point[3];
+    mdyn_data kin; /* scratch of the push's link pose */
     mdyn_simarm_stats stats;
 } mdyn_simarm;
 
@@ -130,5 +138,17 @@ int mdyn_simarm_pause(mdyn_simarm *sim, uint64_t gap_us);
  * MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX. O(1).
  */
 int mdyn_simarm_set_silent(mdyn_simarm *sim, int j, int silent);
+
+/*
+ * An external force on the arm from now on, as a hand pushing it: force
+ * (base frame, N) at point (link `link`'s joint frame, m). Each physics step
+ * turns it into the wrench on that link that the forward dynamics takes
+ * (fext: the force and its moment about the joint-frame origin, in the joint
+ * frame, from the link's pose at that step), so the push follows the link as
+ * it moves. link -1 removes it (force and point may then be NULL).
+ * MDYN_OK; MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX; MDYN_ERR_NONFINITE_ARG. O(1);
+ * each step with a push costs one mdyn_fk more, O(depth of link).
+ */
+int mdyn_simarm_set_external_force(mdyn_simarm *sim, int link, const mdyn_real force[3], const mdyn_real point[3]);
 
 #endif /* MDYN_SIMARM_H */
