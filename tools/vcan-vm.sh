@@ -172,6 +172,7 @@ workdir=$(pwd)
     echo "export MDYN_WORKDIR='$workdir'"
     echo "export MDYN_RESDIR='$run'"
     echo "export MDYN_VCAN_RESULTS='$run' TMPDIR='$run' MDYN_VCAN_IN_VM=1 GCOV_PREFIX='$run/gcov'"
+    echo "export MDYN_VCAN_CLOCK='${MDYN_VCAN_CLOCK:-host}'"
     echo "export PATH=/usr/local/sbin:/usr/local/bin:/usr/sbin:/usr/bin:/sbin:/bin"
 } > "$run/guest.env"
 : > "$run/cmd.sh"
@@ -180,10 +181,18 @@ for a in "$@"; do
 done
 echo >> "$run/cmd.sh"
 
-echo "vcan-vm: booting $(cat "$cache/kernel.pkg") (qemu tcg, 2 CPUs)"
+# MDYN_VCAN_CLOCK=icount: the guest's clock follows its own instruction
+# count (one CPU), so that host load cannot stall the guest's time.
+cpus="-smp 2"
+clockdesc="2 CPUs"
+if [ "${MDYN_VCAN_CLOCK:-}" = icount ]; then
+    cpus="-smp 1 -icount shift=${MDYN_VCAN_ICOUNT_SHIFT:-1},sleep=off,align=off"
+    clockdesc="1 CPU, clock from the instruction count"
+fi
+echo "vcan-vm: booting $(cat "$cache/kernel.pkg") (qemu tcg, $clockdesc)"
 t0=$(date +%s)
 set +e
-timeout -k 5 "$timeout_s" qemu-system-x86_64 -accel tcg -cpu max -smp 2 -m 1024 -nographic -no-reboot -nic none \
+timeout -k 5 "$timeout_s" qemu-system-x86_64 -accel tcg -cpu max $cpus -m 1024 -nographic -no-reboot -nic none \
     -kernel "$cache/vmlinuz" -initrd "$cache/initramfs.cpio.gz" \
     -append "console=ttyS0 quiet panic=-1 loglevel=3" \
     -virtfs local,path=/,mount_tag=host,security_model=none,readonly=on,multidevs=remap \
