@@ -58,19 +58,26 @@ static void usage(FILE *out)
             "  --no-comp             send zero torque instead (the arm falls; for comparison)\n"
             "  --duration S          stop after S seconds (default: until SIGINT)\n"
             "  --csv FILE            log t, q, tau, fault, oldest feedback age per cycle (every 5th at 1 kHz+)\n"
+            "  --events FILE         log every event as it happens: start, fault (reason, joints, and the\n"
+            "                        age of their last frame when the safe command went out), resume,\n"
+            "                        payload told, missed deadline; CLOCK_MONOTONIC microseconds\n"
             "  --status              print a status line twice a second\n"
+            "  --rt-priority N       run SCHED_FIFO at priority N (1..99) with memory locked; fails\n"
+            "                        if not permitted (root, CAP_SYS_NICE or an rtprio limit)\n"
             "  --summary-kv          print the summary as key=value (for scripts)\n"
             "  --help\n");
 }
 
 /* What the command line asked for. */
 typedef struct options {
-    const char *iface, *config_path, *motor, *csv_path, *robot, *model_file;
+    const char *iface, *config_path, *motor, *csv_path, *events_path, *robot, *model_file;
     double gravity[3];
     double rate, stale_ms, slew, friction_gain, damping, resume_ms, duration, payload_at, t_max, first_id;
     mdyn_options_payload payload;
     int have_gravity, have_stale, have_resume, have_t_max;
     int no_comp, status, summary_kv, list_robots;
+    double rt_priority;
+    int have_rt;
 } options;
 
 /* Everything the run owns: static, as in firmware. */
@@ -84,8 +91,10 @@ typedef struct app {
     mdyn_socketcan can;
     mdyn_can_transport transport;
     FILE *csv;
+    FILE *events;
     uint64_t period_us;
     uint64_t t0;
+    uint64_t t_end; /* the end of the control loop (not of the shutdown) */
     uint32_t cycles;
     uint32_t max_fault;
 } app;
@@ -115,6 +124,8 @@ static int parse_options(int argc, char **argv, options *o)
         {"--no-comp", MDYN_OPTION_FLAG, &o->no_comp, 0, 0, 0, 0, 0, NULL},
         {"--duration", MDYN_OPTION_NUMBER, &o->duration, 0.0, 1e9, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
         {"--csv", MDYN_OPTION_STRING, &o->csv_path, 0, 0, 0, 0, 0, NULL},
+        {"--rt-priority", MDYN_OPTION_NUMBER, &o->rt_priority, 1.0, 99.0, MDYN_OPTION_INTEGER, 0, 0, &o->have_rt},
+        {"--events", MDYN_OPTION_STRING, &o->events_path, 0, 0, 0, 0, 0, NULL},
         {"--status", MDYN_OPTION_FLAG, &o->status, 0, 0, 0, 0, 0, NULL},
         {"--summary-kv", MDYN_OPTION_FLAG, &o->summary_kv, 0, 0, 0, 0, 0, NULL},
     };
@@ -274,6 +285,14 @@ static int start_controller(app *a, const options *o)
         for (j = 0; j < a->model.n; ++j) fprintf(a->csv, ",tau%d", j);
         fprintf(a->csv, ",fault,age_max_us\n");
     }
+    if (o->events_path != NULL) {
+        a->events = fopen(o->events_path, "w");
+        if (a->events == NULL) {
+            fprintf(stderr, PROG ": --events %s: %s\n", o->events_path, strerror(errno));
+            return -1;
+        }
+        fprintf(a->events, "t_us,event,reason,joints,age_us\n");
+    }
     /* Warm-up of the compute path: emulated machines translate code on
      * first use, which would otherwise stall the first cycles. */
     {
@@ -334,14 +353,52 @@ static void print_status(const app *a, uint64_t now, uint32_t cycles_since)
     fflush(stdout);
 }
 
+/* One line of --events: reason and joints are bit masks
+ * (MDYN_GRAVCOMP_FAULT_*, bit j = joint j), age_us a time span. */
+static void log_event(app *a, uint64_t t_us, const char *event, uint32_t reason, uint32_t joints, uint64_t age_us)
+{
+    if (a->events == NULL) return;
+    fprintf(a->events, "%llu,%s,0x%x,0x%x,%llu\n", (unsigned long long)t_us, event, (unsigned)reason, (unsigned)joints,
+            (unsigned long long)age_us);
+}
+
+/* After a step: a latched fault is logged with the age, at the moment the
+ * safe command went out, of the last frame of the joints that caused it
+ * (the oldest one); the fault's end is logged as a resume. */
+static void log_fault_edges(app *a, uint32_t *fault_prev, uint32_t *faults_prev, uint32_t *missed_prev)
+{
+    const mdyn_gravcomp *gc = &a->gc;
+    const uint64_t t_sent = now_us();
+    if ((gc->stats.faults != *faults_prev) || ((gc->fault & ~*fault_prev) != 0u)) {
+        uint64_t age = 0;
+        int j;
+        for (j = 0; j < a->bus.n; ++j) {
+            const uint64_t last = a->bus.joint[j].last_feedback_us;
+            if (((gc->fault_joints >> j) & 1u) && (last > 0) && (t_sent > last) && (t_sent - last > age)) {
+                age = t_sent - last;
+            }
+        }
+        log_event(a, t_sent, "fault", gc->fault, gc->fault_joints, age);
+    }
+    if ((*fault_prev != 0u) && (gc->fault == 0u)) log_event(a, t_sent, "resume", 0u, 0u, 0u);
+    if (gc->stats.missed_deadlines != *missed_prev) log_event(a, t_sent, "missed_deadline", 0u, 0u, 0u);
+    *fault_prev = gc->fault;
+    *faults_prev = gc->stats.faults;
+    *missed_prev = gc->stats.missed_deadlines;
+}
+
 /* The control loop at the fixed rate, until SIGINT or --duration. */
 static void run(app *a, const options *o)
 {
     uint64_t next_us;
     uint64_t next_status_us;
     uint32_t cycles_at_status = 0;
+    uint32_t fault_prev = a->gc.fault;
+    uint32_t faults_prev = a->gc.stats.faults;
+    uint32_t missed_prev = a->gc.stats.missed_deadlines;
     int payload_done = 0;
     a->t0 = now_us();
+    log_event(a, a->t0, "start", a->gc.fault, a->gc.fault_joints, 0u);
     next_us = a->t0;
     next_status_us = a->t0 + 500000u;
     while (!stop_requested && ((o->duration <= 0) || ((double)(now_us() - a->t0) * 1e-6 < o->duration))) {
@@ -358,6 +415,7 @@ static void run(app *a, const options *o)
             const int rc = mdyn_gravcomp_set_payload(&a->gc, o->payload.link, mdyn_real_from_double(o->payload.mass), com,
                                                      no_inertia);
             if (rc != MDYN_OK) fprintf(stderr, PROG ": --payload: %s\n", mdyn_strerror(rc));
+            log_event(a, now, "payload_told", 0u, 0u, 0u);
             payload_done = 1;
         }
         if (o->no_comp) {
@@ -366,6 +424,7 @@ static void run(app *a, const options *o)
         } else {
             const int rc = mdyn_gravcomp_step(&a->gc, now);
             if ((rc > 0) && ((uint32_t)rc > a->max_fault)) a->max_fault = (uint32_t)rc;
+            log_fault_edges(a, &fault_prev, &faults_prev, &missed_prev);
         }
         a->cycles++;
         log_cycle(a, o, now);
@@ -377,6 +436,7 @@ static void run(app *a, const options *o)
         next_us += a->period_us;
         if (next_us + 10u * a->period_us < now_us()) next_us = now_us(); /* far behind: resync */
     }
+    a->t_end = now_us();
 }
 
 /* The safe command, then the drives' disable sequences (a few rounds). */
@@ -390,11 +450,15 @@ static void shut_down(app *a, const options *o)
     }
     if (o->status) printf("\n");
     if (a->csv != NULL) fclose(a->csv);
+    if (a->events != NULL) {
+        log_event(a, now_us(), "stop", a->gc.fault, a->gc.fault_joints, 0u);
+        fclose(a->events);
+    }
 }
 
 static void print_summary(const app *a, const options *o)
 {
-    const double elapsed = (double)(now_us() - a->t0) * 1e-6;
+    const double elapsed = (double)(a->t_end - a->t0) * 1e-6;
     const mdyn_gravcomp_stats *s = &a->gc.stats;
     const mdyn_jointbus_counters *c = &a->bus.counters;
     const unsigned malformed = c->bad_length + c->bad_flags + c->bad_value;
@@ -430,6 +494,10 @@ int main(int argc, char **argv)
     if (o.list_robots) return mdyn_options_list_robots(stdout);
     if ((load_model(a, &o) != 0) || (open_bus(a, &o) != 0)) return 2;
     if (start_controller(a, &o) != 0) {
+        mdyn_socketcan_close(&a->can);
+        return 2;
+    }
+    if (o.have_rt && (mdyn_options_realtime(PROG, (int)o.rt_priority) != 0)) {
         mdyn_socketcan_close(&a->can);
         return 2;
     }

@@ -3,6 +3,8 @@
  */
 #include <errno.h>
 #include <math.h>
+#include <sched.h>
+#include <sys/mman.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -203,6 +205,27 @@ int mdyn_options_parse(const char *prog, const mdyn_option *table, int n, int ar
         }
         ++i;
         if (take(prog, opt, argv[i]) != 0) return -1;
+    }
+    return 0;
+}
+
+int mdyn_options_realtime(const char *prog, int priority)
+{
+    struct sched_param sp;
+    if ((priority < 1) || (priority > 99)) {
+        fprintf(stderr, "%s: --rt-priority %d: wants 1..99\n", prog, priority);
+        return -1;
+    }
+    if (mlockall(MCL_CURRENT | MCL_FUTURE) != 0) {
+        fprintf(stderr, "%s: --rt-priority %d: mlockall: %s\n", prog, priority, strerror(errno));
+        return -1;
+    }
+    memset(&sp, 0, sizeof sp);
+    sp.sched_priority = priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0) {
+        fprintf(stderr, "%s: --rt-priority %d: sched_setscheduler(SCHED_FIFO): %s (needs root, CAP_SYS_NICE or an rtprio limit)\n",
+                prog, priority, strerror(errno));
+        return -1;
     }
     return 0;
 }

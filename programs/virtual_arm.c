@@ -54,22 +54,36 @@ static void usage(FILE *out)
             "  --payload-at S        ... attached S seconds after the release (wall clock, default 0)\n"
             "  --silent J:T0:T1      joint J stops answering from T0 to T1 s after the release (wall clock)\n"
             "  --hold S              release the arm S s after the first command (default 0)\n"
+            "  --push-force FX,FY,FZ a hand pushes with this force (base frame, N) ...\n"
+            "  --push-window T0:T1   ... from T0 to T1 s after the release (wall clock) ...\n"
+            "  --push-link L         ... on link L (default the last) ...\n"
+            "  --push-point X,Y,Z    ... at this point of its frame, m (default 0,0,0)\n"
+            "  --mass-scale S        the true arm's link masses and inertias are S times the model's,\n"
+            "                        0.1..10 (a controller with the unscaled model is S-1 wrong)\n"
             "  --duration S          stop after S seconds of simulated time (default: until SIGINT)\n"
             "  --wait S              give up if no command arrives within S seconds (default 30)\n"
             "  --csv FILE            log t, q, qd, tau at --csv-rate (default 200 Hz)\n"
             "  --csv-rate HZ\n"
+            "  --events FILE         log the scripted events as they happen (release, payload,\n"
+            "                        silence, push) and simulator stalls; CLOCK_MONOTONIC microseconds\n"
             "  --quiet               no summary on exit\n"
+            "  --rt-priority N       run SCHED_FIFO at priority N (1..99) with memory locked; fails\n"
+            "                        if not permitted (root, CAP_SYS_NICE or an rtprio limit)\n"
             "  --help\n");
 }
 
 /* What the command line asked for. */
 typedef struct options {
-    const char *iface, *motor, *csv_path, *robot, *model_file;
-    double gravity[3], q0[MDYN_MAX_DOF], silent[3];
-    double coulomb, viscous, rate, watchdog_ms, t_max, duration, wait_s, csv_rate, payload_at, hold_s;
+    const char *iface, *motor, *csv_path, *events_path, *robot, *model_file;
+    double gravity[3], q0[MDYN_MAX_DOF], silent[3], push_force[3], push_window[2], push_point[3];
+    double coulomb, viscous, rate, watchdog_ms, t_max, duration, wait_s, csv_rate, payload_at, hold_s, mass_scale;
+    double push_link;
+    int have_push_force, have_push_window, n_push_point, have_push_link;
     double first_id, master_id;
     mdyn_options_payload payload;
     int have_gravity, n_q0, have_silent, have_t_max, quiet, list_robots;
+    double rt_priority;
+    int have_rt;
 } options;
 
 /* Everything the run owns: static, as in firmware. */
@@ -79,9 +93,12 @@ typedef struct app {
     mdyn_simarm_config cfg;
     mdyn_socketcan can;
     FILE *csv;
+    FILE *events;
     uint64_t release_wall_us; /* wall-clock time of the release, 0 before */
     uint64_t next_csv_us;
+    uint32_t stalls_logged;
     int payload_done;
+    int silent_now, push_now, push_done;
 } app;
 
 static app the_app;
@@ -107,9 +124,18 @@ static int parse_options(int argc, char **argv, options *o)
         {"--payload-at", MDYN_OPTION_NUMBER, &o->payload_at, 0.0, 1e6, 0, 0, 0, NULL},
         {"--silent", MDYN_OPTION_LIST, o->silent, 0.0, 1e6, MDYN_OPTION_EXACT, 3, ':', &o->have_silent},
         {"--hold", MDYN_OPTION_NUMBER, &o->hold_s, 0.0, 60.0, 0, 0, 0, NULL},
+        {"--push-force", MDYN_OPTION_LIST, o->push_force, -1000.0, 1000.0, MDYN_OPTION_EXACT, 3, ',',
+         &o->have_push_force},
+        {"--push-window", MDYN_OPTION_LIST, o->push_window, 0.0, 1e6, MDYN_OPTION_EXACT, 2, ':', &o->have_push_window},
+        {"--push-link", MDYN_OPTION_NUMBER, &o->push_link, 0.0, (double)(MDYN_MAX_DOF - 1), MDYN_OPTION_INTEGER, 0, 0,
+         &o->have_push_link},
+        {"--push-point", MDYN_OPTION_LIST, o->push_point, -10.0, 10.0, MDYN_OPTION_EXACT, 3, ',', &o->n_push_point},
+        {"--mass-scale", MDYN_OPTION_NUMBER, &o->mass_scale, 0.1, 10.0, 0, 0, 0, NULL},
         {"--duration", MDYN_OPTION_NUMBER, &o->duration, 0.0, 1e9, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
         {"--wait", MDYN_OPTION_NUMBER, &o->wait_s, 0.0, 1e6, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
         {"--csv", MDYN_OPTION_STRING, &o->csv_path, 0, 0, 0, 0, 0, NULL},
+        {"--rt-priority", MDYN_OPTION_NUMBER, &o->rt_priority, 1.0, 99.0, MDYN_OPTION_INTEGER, 0, 0, &o->have_rt},
+        {"--events", MDYN_OPTION_STRING, &o->events_path, 0, 0, 0, 0, 0, NULL},
         {"--csv-rate", MDYN_OPTION_NUMBER, &o->csv_rate, 0.0, 100000.0, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
         {"--quiet", MDYN_OPTION_FLAG, &o->quiet, 0, 0, 0, 0, 0, NULL},
     };
@@ -122,6 +148,7 @@ static int parse_options(int argc, char **argv, options *o)
     o->watchdog_ms = 25.0;
     o->wait_s = 30.0;
     o->csv_rate = 200.0;
+    o->mass_scale = 1.0;
     o->first_id = 1.0;
     o->payload.link = -1;
     return mdyn_options_parse(PROG, table, (int)(sizeof table / sizeof table[0]), argc, argv);
@@ -148,6 +175,37 @@ static int build_arm(app *a, const options *o)
                            (o->silent[2] < o->silent[1]))) {
         fprintf(stderr, PROG ": --silent J:T0:T1 wants a joint 0..%d and T0 <= T1\n", a->plant.n - 1);
         return -1;
+    }
+    if ((o->have_push_force != 0) != (o->have_push_window != 0)) {
+        fprintf(stderr, PROG ": --push-force and --push-window go together\n");
+        return -1;
+    }
+    if (o->have_push_window && (o->push_window[1] < o->push_window[0])) {
+        fprintf(stderr, PROG ": --push-window T0:T1 wants T0 <= T1\n");
+        return -1;
+    }
+    if (o->have_push_link && ((int)o->push_link >= a->plant.n)) {
+        fprintf(stderr, PROG ": --push-link %d: the arm has links 0..%d\n", (int)o->push_link, a->plant.n - 1);
+        return -1;
+    }
+    if ((o->have_push_link || o->n_push_point) && !o->have_push_force) {
+        fprintf(stderr, PROG ": --push-link and --push-point need --push-force and --push-window\n");
+        return -1;
+    }
+    if (o->mass_scale != 1.0) {
+        for (j = 0; j < a->plant.n; ++j) {
+            const mdyn_inertia *li = &a->plant.joint[j].link;
+            mdyn_real inertia[6];
+            int k;
+            for (k = 0; k < 6; ++k) inertia[k] = mdyn_real_from_double(mdyn_real_to_double(li->inertia[k]) * o->mass_scale);
+            rc = mdyn_model_set_link_inertia(&a->plant, j,
+                                             mdyn_real_from_double(mdyn_real_to_double(li->mass) * o->mass_scale),
+                                             li->com, inertia);
+            if (rc != MDYN_OK) {
+                fprintf(stderr, PROG ": --mass-scale %g: link %d: %s\n", o->mass_scale, j, mdyn_strerror(rc));
+                return -1;
+            }
+        }
     }
     if ((o->n_q0 != 0) && (o->n_q0 != a->plant.n)) {
         fprintf(stderr, PROG ": --q0 has %d values, the arm has %d joints\n", o->n_q0, a->plant.n);
@@ -230,11 +288,20 @@ static int open_bus(app *a, const options *o)
             mdyn_socketcan_close(&a->can);
             return -1;
         }
-        fprintf(a->csv, "t");
+        fprintf(a->csv, "t,tw");
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",q%d", j);
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",qd%d", j);
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",tau%d", j);
         fprintf(a->csv, "\n");
+    }
+    if (o->events_path != NULL) {
+        a->events = fopen(o->events_path, "w");
+        if (a->events == NULL) {
+            fprintf(stderr, PROG ": --events %s: %s\n", o->events_path, strerror(errno));
+            mdyn_socketcan_close(&a->can);
+            return -1;
+        }
+        fprintf(a->events, "t_us,event,joint,t_arm,value\n");
     }
     return 0;
 }
@@ -259,6 +326,14 @@ static void serve_frames(app *a, uint64_t now)
     }
 }
 
+/* One line of --events: what, which joint or link (-1: none), the arm's
+ * simulated time since the release, and a value (kg, N, or a stall's us). */
+static void log_event(app *a, const char *event, int joint, double t_arm, double value)
+{
+    if (a->events == NULL) return;
+    fprintf(a->events, "%llu,%s,%d,%.6f,%g\n", (unsigned long long)now_us(), event, joint, t_arm, value);
+}
+
 /* The scripted events (silence, payload) and the CSV row of this pass;
  * returns 1 when --duration of simulated time is over, -1 on an error. */
 static int after_step(app *a, const options *o)
@@ -269,8 +344,39 @@ static int after_step(app *a, const options *o)
      * clock t stands still while the simulator stalls. */
     const double tw = (double)(now_us() - a->release_wall_us) * 1e-6;
     int j;
+    if (sim->stats.stalls != a->stalls_logged) {
+        log_event(a, "stall", -1, t, (double)sim->stats.stall_max_us);
+        a->stalls_logged = sim->stats.stalls;
+    }
     if (o->have_silent) {
-        (void)mdyn_simarm_set_silent(sim, (int)o->silent[0], (tw >= o->silent[1]) && (tw < o->silent[2]));
+        const int silent = (tw >= o->silent[1]) && (tw < o->silent[2]);
+        (void)mdyn_simarm_set_silent(sim, (int)o->silent[0], silent);
+        if (silent != a->silent_now) log_event(a, silent ? "silence_start" : "silence_end", (int)o->silent[0], t, 0.0);
+        a->silent_now = silent;
+    }
+    if (o->have_push_force && !a->push_done) {
+        const int push = (tw >= o->push_window[0]) && (tw < o->push_window[1]);
+        if (push && !a->push_now) {
+            const int link = o->have_push_link ? (int)o->push_link : a->plant.n - 1;
+            mdyn_real f[3];
+            mdyn_real c[3];
+            for (j = 0; j < 3; ++j) {
+                f[j] = mdyn_real_from_double(o->push_force[j]);
+                c[j] = mdyn_real_from_double(o->push_point[j]);
+            }
+            if (mdyn_simarm_set_external_force(sim, link, f, c) != MDYN_OK) {
+                fprintf(stderr, PROG ": --push-force: refused\n");
+                return -1;
+            }
+            log_event(a, "push_start", link, t,
+                      sqrt((o->push_force[0] * o->push_force[0]) + (o->push_force[1] * o->push_force[1]) +
+                           (o->push_force[2] * o->push_force[2])));
+        } else if (!push && a->push_now) {
+            (void)mdyn_simarm_set_external_force(sim, -1, NULL, NULL);
+            log_event(a, "push_end", -1, t, 0.0);
+            a->push_done = 1;
+        }
+        a->push_now = push;
     }
     if ((o->payload.link >= 0) && !a->payload_done && (tw >= o->payload_at)) {
         const mdyn_real com[3] = {mdyn_real_from_double(o->payload.com[0]), mdyn_real_from_double(o->payload.com[1]),
@@ -284,9 +390,10 @@ static int after_step(app *a, const options *o)
             return -1;
         }
         a->payload_done = 1;
+        log_event(a, "payload_attached", o->payload.link, t, o->payload.mass);
     }
     if ((a->csv != NULL) && (sim->t_us >= a->next_csv_us)) {
-        fprintf(a->csv, "%.6f", t);
+        fprintf(a->csv, "%.6f,%.6f", t, tw);
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", mdyn_real_to_double(sim->q[j]));
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.6f", mdyn_real_to_double(sim->qd[j]));
         for (j = 0; j < a->plant.n; ++j) fprintf(a->csv, ",%.4f", mdyn_real_to_double(sim->tau[j]));
@@ -320,7 +427,12 @@ static int run(app *a, const options *o)
             return -1;
         }
         if (!sim->running) continue;
-        if (a->release_wall_us == 0) a->release_wall_us = sim->start_us; /* before any stall shifts it */
+        if (a->release_wall_us == 0) {
+            a->release_wall_us = sim->start_us; /* before any stall shifts it */
+            if (a->events != NULL) {
+                fprintf(a->events, "%llu,release,-1,0,0\n", (unsigned long long)a->release_wall_us);
+            }
+        }
         if (now_us() < a->release_wall_us) continue;                       /* not released yet */
         rc = after_step(a, o);
         if (rc != 0) return (rc > 0) ? 0 : -1;
@@ -351,10 +463,15 @@ int main(int argc, char **argv)
     }
     if (o.list_robots) return mdyn_options_list_robots(stdout);
     if ((build_arm(a, &o) != 0) || (open_bus(a, &o) != 0)) return 2;
+    if (o.have_rt && (mdyn_options_realtime(PROG, (int)o.rt_priority) != 0)) {
+        mdyn_socketcan_close(&a->can);
+        return 2;
+    }
     signal(SIGINT, on_signal);
     signal(SIGTERM, on_signal);
     rc = run(a, &o);
     if (a->csv != NULL) fclose(a->csv);
+    if (a->events != NULL) fclose(a->events);
     if (!o.quiet) print_summary(a);
     mdyn_socketcan_close(&a->can);
     return (rc == 0) ? 0 : 1;

@@ -90,6 +90,16 @@ int mdyn_options_parse_payload(const char *prog, const char *opt, const char *s,
 int mdyn_options_load_model(const char *prog, const char *robot, const char *model_file, const double *gravity,
                             int payload_link, mdyn_model *m);
 
+/*
+ * Real-time scheduling for a control loop: locks the process's memory
+ * (mlockall, no page faults in the loop) and makes it SCHED_FIFO at
+ * `priority` (1..99). 0 on success, else prints "PROG: --rt-priority N:
+ * what failed: why" (e.g. not permitted without root, CAP_SYS_NICE or an
+ * rtprio limit) and returns -1; the caller should then stop, since the
+ * user asked for real time and would not get it.
+ */
+int mdyn_options_realtime(const char *prog, int priority);
+
 /* Prints the bundled models' names, one a line; returns 0. */
 int mdyn_options_list_robots(FILE *out);
 
