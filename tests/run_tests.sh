@@ -13,9 +13,7 @@
 # sanitizer, coverage and 32-bit builds, whose real-time scenarios they are
 # too slow for (their code is tested in memory by test_simarm and
 # test_gravcomp), and check_firmware outside the default build (the Arm
-# images do not depend on the host variant), and check_demo in float
-# builds where the scenarios would run in the emulated VM (check_demo.sh
-# says why).
+# images do not depend on the host variant).
 #
 # Closing lines:  "test cases: N passed, N failed, N skipped"
 #                 "suites: N passed, N failed, N skipped"
@@ -38,8 +36,6 @@ esac
 # The firmware images are the same whatever the host variant: they run in
 # the default build only.
 [ "$build" = build ] || may_skip="$may_skip check_firmware"
-# The float build's demo scenarios stall in the emulated VM (check_demo.sh).
-[ "$scalar" != float ] || may_skip="$may_skip check_demo"
 
 passed=0
 failed=0

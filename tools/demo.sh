@@ -37,11 +37,22 @@ if ip link show vcan0 >/dev/null 2>&1; then
     rc=$?
     [ "$created" = 0 ] || ip link del dev vcan0
 else
-    echo "demo: this kernel has no CAN support: running on vcan0 inside a VM (qemu, software emulation;"
-    echo "demo: timings there are several times slower than on real hardware)"
-    where=vm
+    # The scenarios log into the guest's memory (tmpfs) and copy their files
+    # out at the end: a write to the 9p share waits for the host, which a
+    # guest on the instruction-count clock sees as its time jumping ahead.
+    # In the VM the guest's clock follows its own instruction count
+    # (tools/vcan-vm.sh, MDYN_VCAN_CLOCK=icount): a host that is busy slows
+    # the run down but cannot stall the guest's time, so the real-time
+    # criteria hold under load. MDYN_VCAN_CLOCK=host gives the guest the
+    # host's clock (and its stalls).
+    MDYN_VCAN_CLOCK=${MDYN_VCAN_CLOCK:-icount}
+    export MDYN_VCAN_CLOCK
+    echo "demo: this kernel has no CAN support: running on vcan0 inside a VM (qemu, software emulation,"
+    echo "demo: guest clock: $MDYN_VCAN_CLOCK; see README: what the VM run is)"
+    where=vm-$MDYN_VCAN_CLOCK
     MDYN_VCAN_OUT=$out sh tools/vcan-vm.sh -t "${MDYN_DEMO_TIMEOUT:-600}" \
-        sh -c 'sh tools/demo/scenarios.sh "$1" "$MDYN_VCAN_RESULTS/out" "$2"' demo "$build" "$short"
+        sh -c 'd=$(mktemp -d /tmp/mdyn-demo.XXXXXX) && sh tools/demo/scenarios.sh "$1" "$d" "$2"; rc=$?
+               mkdir -p "$MDYN_VCAN_RESULTS/out" && cp -R "$d/." "$MDYN_VCAN_RESULTS/out/"; exit $rc' demo "$build" "$short"
     rc=$?
 fi
 if [ "$rc" != 0 ] || [ ! -f "$out/scenarios.env" ]; then

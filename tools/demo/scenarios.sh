@@ -18,57 +18,89 @@ ip link show vcan0 >/dev/null 2>&1 || { echo "scenarios: vcan0 does not exist" >
 robot=panda
 gravity=0,-4.905,-8.496
 q0=0.3,-0.4,0.2,-2.0,0.3,1.6,0.5
-# Inside the emulated VM every system call is slow: 500 Hz there (3500 frames/s
-# each way, as measured to keep up), 1 kHz on real kernels. The emulated
-# machine also stalls for tens of ms now and then, so there the stale
-# deadline is 60 ms and the actuators' watchdog 100 ms (20 and 25 ms, the
-# firmware's, on real kernels). The arm is released 0.5 s after the first
+# 1 kHz, a stale deadline of 20 ms and an actuator watchdog of 25 ms (the
+# firmware's) natively and in the VM whose clock follows its instruction
+# count (MDYN_VCAN_CLOCK=icount, the demo's default there). A VM on the
+# host's clock (MDYN_VCAN_CLOCK=host) is slow for every system call and
+# stalls with the host: 500 Hz (3500 frames/s each way, as measured to keep
+# up), 60 ms and 100 ms there. The arm is released 0.5 s after the first
 # command (as by a hand), so that the start-up of both programs, slow under
 # emulation, is not part of the run.
 rate=1000
 stale=20
 watchdog=25
-if [ "${MDYN_VCAN_IN_VM:-0}" = 1 ]; then
+if [ "${MDYN_VCAN_IN_VM:-0}" = 1 ] && [ "${MDYN_VCAN_CLOCK:-}" != icount ]; then
     rate=500
     stale=60
     watchdog=100
 fi
 hold=0.5
-common_arm="--iface vcan0 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 --coulomb 0.2 --viscous 0.05"
+safe_damping=${MDYN_DEMO_SAFE_DAMPING:-5.0}
+# Joint friction near rest as Gaz et al. 2019 identified it on the Panda
+# (saturation about 0.5 N m, slope about 0.6 N m s/rad): what stops the arm
+# after a push.
+common_arm="--iface vcan0 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 --coulomb 0.5 --viscous 0.6"
 common_arm="$common_arm --hold $hold --watchdog-ms $watchdog"
 common_ctl="--iface vcan0 --robot $robot --gravity $gravity --t-max 60 --rate $rate --stale-ms $stale"
 common_ctl="$common_ctl --auto-resume 50 --summary-kv"
-
-if [ "$short" = short ]; then
-    d1=1.2; d2=2.5; d3=5.0; p_at=0.6; p_tell=1.2; d4=2.5; s0=1.0; s1=1.4
+# Real-time scheduling where permitted (root, as in the VM): the controller
+# above the simulated arm, both above everything else (this script's own
+# polling included), as a controller on a real arm would run.
+if chrt -f 1 true 2>/dev/null; then
+    common_ctl="$common_ctl --rt-priority 80"
+    common_arm="$common_arm --rt-priority 70"
+    echo "scenarios: SCHED_FIFO (gravcomp 80, virtual_arm 70)"
 else
-    d1=1.5; d2=5.5; d3=7.0; p_at=1.0; p_tell=1.6; d4=4.0; s0=1.5; s1=2.0
+    echo "scenarios: normal scheduling (SCHED_FIFO not permitted here)"
+fi
+
+# A hand pushes the end effector upwards (against gravity) with 4 N.
+push_force=$(awk -v g="$gravity" 'BEGIN { split(g, a, ","); n = sqrt(a[1]^2 + a[2]^2 + a[3]^2);
+    printf "%.4f,%.4f,%.4f", -4 * a[1] / n, -4 * a[2] / n, -4 * a[3] / n }')
+if [ "$short" = short ]; then
+    d1=1.2; d2=2.5; d3=5.0; p_at=0.6; p_tell=1.2; d4=3.0; s0=1.0; s1=1.4; d5=3.5; u0=0.5; u1=1.5
+else
+    d1=1.5; d2=5.5; d3=7.0; p_at=1.0; p_tell=1.6; d4=4.5; s0=1.5; s1=2.0; d5=5.0; u0=1.0; u1=2.0
 fi
 
 # run NAME ARM_DURATION "ARM OPTIONS" "CONTROLLER OPTIONS"
+# The arm's record ends after ARM_DURATION of its simulated time (its clock
+# stands still while the simulator is stalled); it logs "end" and keeps
+# answering (--linger), so that the controller is stopped (SIGINT) while
+# the arm is still there, and then the arm.
 run() {
     name=$1
     dur=$2
     echo "== scenario $name"
+    ev=$out/$name-arm-events.csv
+    rm -f "$ev"
     # shellcheck disable=SC2086
-    "$build/bin/virtual_arm" $common_arm --duration "$dur" --csv "$out/$name-arm.csv" $3 > "$out/$name-arm.txt" &
+    "$build/bin/virtual_arm" $common_arm --duration "$dur" --linger 60 --csv "$out/$name-arm.csv" \
+        --events "$ev" $3 > "$out/$name-arm.txt" &
     arm=$!
     sleep 0.3
-    # The controller runs until the arm's simulated run is over (the arm's
-    # clock stands still while the simulator is stalled), then gets SIGINT.
     # shellcheck disable=SC2086
-    "$build/bin/gravcomp" $common_ctl --duration "$(awk "BEGIN { print $dur + 30 }")" --csv "$out/$name-ctl.csv" $4 \
+    "$build/bin/gravcomp" $common_ctl --duration "$(awk "BEGIN { print $dur + 60 }")" --csv "$out/$name-ctl.csv" \
+        --events "$out/$name-ctl-events.csv" $4 \
         > "$out/$name-summary.txt" 2> "$out/$name-ctl.err" &
     ctl=$!
-    wait $arm
-    arc=$?
+    while kill -0 $arm 2>/dev/null && ! grep -q ',end,' "$ev" 2>/dev/null; do
+        sleep 0.1
+    done
     kill -INT $ctl 2>/dev/null
     wait $ctl
     crc=$?
+    kill -INT $arm 2>/dev/null
+    wait $arm
+    arc=$?
     cat "$out/$name-summary.txt"
     [ -s "$out/$name-ctl.err" ] && cat "$out/$name-ctl.err" >&2
     if [ $arc -ne 0 ] || [ $crc -ne 0 ]; then
         echo "scenarios: $name: virtual_arm exit $arc, gravcomp exit $crc" >&2
+        return 1
+    fi
+    if ! grep -q ',end,' "$ev" 2>/dev/null; then
+        echo "scenarios: $name: virtual_arm stopped before the end of its run" >&2
         return 1
     fi
     return 0
@@ -78,7 +110,12 @@ status=0
 run 1-no-compensation "$d1" "" "--no-comp" || status=1
 run 2-compensation "$d2" "" "" || status=1
 run 3-payload "$d3" "--payload 6:0.3:0,0,0.05 --payload-at $p_at" "--payload 6:0.3:0,0,0.05 --payload-at $(awk "BEGIN { print $p_tell + $hold }")" || status=1
-run 4-silent-actuator "$d4" "--silent 3:$s0:$s1" "--safe-damping 1.0" || status=1
+# The safe command is pure damping (MIT kd, no torque): the arm sinks
+# slowly instead of falling while the joint is silent.
+run 4-silent-actuator "$d4" "--silent 3:$s0:$s1" "--safe-damping $safe_damping" || status=1
+push="--push-force $push_force --push-window $u0:$u1 --push-point 0,0,0.1"
+run 5-hand-guiding "$d5" "$push" "" || status=1
+run 6-hand-guiding-wrong-model "$d5" "$push --mass-scale 1.05" "" || status=1
 cat > "$out/scenarios.env" <<ENV
 robot=$robot
 gravity=$gravity
@@ -88,7 +125,11 @@ payload_at=$p_at
 payload_told=$p_tell
 silent_from=$s0
 silent_to=$s1
+push_from=$u0
+push_to=$u1
+push_force=$push_force
 stale_ms=$stale
+safe_damping=$safe_damping
 watchdog_ms=$watchdog
 rate_hz=$rate
 hold_s=$hold
