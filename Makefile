@@ -3,6 +3,7 @@
 #   make                     the libraries and programs of the default variant (build/)
 #   make test                build and run every test; prints passed / failed / skipped
 #   make demo                the main job: gravity compensation of a simulated arm over CAN
+#   make demo-load RUNS=20   the main job RUNS times in a row under a CPU hog
 #   make install PREFIX=...  headers, libraries, programs, pkg-config files, CMake package
 #   make examples bench cortex-m coverage lint valgrind clean
 #
@@ -169,7 +170,7 @@ TEST_SUPPORT_OBJS := $(call obj,$(TEST_SUPPORT_SRCS))
 $(TEST_SUPPORT_OBJS): LAYER_INC := $(INC_PUBLIC) -Itests/support
 TEST_LIBS := $(if $(filter 1,$(M32)),-lcmocka,$(shell pkg-config --libs cmocka 2>/dev/null || echo -lcmocka))
 
-.PHONY: all libs programs test test-build demo lecture deps examples bench cortex-m check-opaque check-opaque-tests clean coverage lint valgrind print-%
+.PHONY: all libs programs test test-build demo demo-load lecture deps examples bench cortex-m check-opaque check-opaque-tests clean coverage lint valgrind print-%
 all: libs programs
 libs: $(ALL_LIBS)
 programs: $(PROGRAM_BINS)
@@ -233,6 +234,13 @@ test-build: $(TEST_BINS) $(VCAN_TEST_BINS) $(EXAMPLE_BINS) $(PROGRAM_BINS) $(EXT
 demo: deps
 	@$(MAKE) --no-print-directory programs
 	@sh tools/demo.sh $(BUILD)
+
+# The main job RUNS times in a row with a CPU hog running, figures as
+# median [min, max] (tools/demo-load.sh; DEMO_SHORT=1: the short scenarios).
+RUNS ?= 3
+demo-load: deps
+	@$(MAKE) --no-print-directory programs
+	@sh tools/demo-load.sh -n $(RUNS) $(if $(filter 1,$(DEMO_SHORT)),-s,) $(BUILD)
 
 # The lecture's worked examples, computed by the library.
 lecture: $(BUILD)/examples/lecture_2link

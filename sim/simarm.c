@@ -184,15 +184,13 @@ static int push_wrench(mdyn_simarm *sim, mdyn_real fext[6 * MDYN_MAX_DOF])
     if (rc != MDYN_OK) {
         return rc;
     }
-    for (i = 0; i < 6 * MDYN_MAX_DOF; ++i) {
+    for (i = 0; i < (6 * MDYN_MAX_DOF); ++i) {
         fext[i] = ZERO;
     }
     for (i = 0; i < 3; ++i) {
         f[i] = mdyn_dot3(R[i], sim->push_force[0], R[3 + i], sim->push_force[1], R[6 + i], sim->push_force[2]);
+        fext[k + i] = f[i];
     }
-    fext[k + 0] = f[0];
-    fext[k + 1] = f[1];
-    fext[k + 2] = f[2];
     fext[k + 3] = mdyn_sub(mdyn_mul(c[1], f[2]), mdyn_mul(c[2], f[1]));
     fext[k + 4] = mdyn_sub(mdyn_mul(c[2], f[0]), mdyn_mul(c[0], f[2]));
     fext[k + 5] = mdyn_sub(mdyn_mul(c[0], f[1]), mdyn_mul(c[1], f[0]));
