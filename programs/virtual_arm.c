@@ -61,6 +61,8 @@ static void usage(FILE *out)
             "  --mass-scale S        the true arm's link masses and inertias are S times the model's,\n"
             "                        0.1..10 (a controller with the unscaled model is S-1 wrong)\n"
             "  --duration S          stop after S seconds of simulated time (default: until SIGINT)\n"
+            "  --linger S            after --duration, keep answering for S s or until SIGINT (no more\n"
+            "                        CSV rows), so a controller can be stopped before the arm goes\n"
             "  --wait S              give up if no command arrives within S seconds (default 30)\n"
             "  --csv FILE            log t, q, qd, tau at --csv-rate (default 200 Hz)\n"
             "  --csv-rate HZ\n"
@@ -77,7 +79,7 @@ typedef struct options {
     const char *iface, *motor, *csv_path, *events_path, *robot, *model_file;
     double gravity[3], q0[MDYN_MAX_DOF], silent[3], push_force[3], push_window[2], push_point[3];
     double coulomb, viscous, rate, watchdog_ms, t_max, duration, wait_s, csv_rate, payload_at, hold_s, mass_scale;
-    double push_link;
+    double push_link, linger_s;
     int have_push_force, have_push_window, n_push_point, have_push_link;
     double first_id, master_id;
     mdyn_options_payload payload;
@@ -97,6 +99,7 @@ typedef struct app {
     uint64_t release_wall_us; /* wall-clock time of the release, 0 before */
     uint64_t next_csv_us;
     uint32_t stalls_logged;
+    uint64_t linger_until_us; /* after --duration: answer until then, 0 before */
     int payload_done;
     int silent_now, push_now, push_done;
 } app;
@@ -132,6 +135,7 @@ static int parse_options(int argc, char **argv, options *o)
         {"--push-point", MDYN_OPTION_LIST, o->push_point, -10.0, 10.0, MDYN_OPTION_EXACT, 3, ',', &o->n_push_point},
         {"--mass-scale", MDYN_OPTION_NUMBER, &o->mass_scale, 0.1, 10.0, 0, 0, 0, NULL},
         {"--duration", MDYN_OPTION_NUMBER, &o->duration, 0.0, 1e9, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
+        {"--linger", MDYN_OPTION_NUMBER, &o->linger_s, 0.0, 3600.0, 0, 0, 0, NULL},
         {"--wait", MDYN_OPTION_NUMBER, &o->wait_s, 0.0, 1e6, MDYN_OPTION_ABOVE_MIN, 0, 0, NULL},
         {"--csv", MDYN_OPTION_STRING, &o->csv_path, 0, 0, 0, 0, 0, NULL},
         {"--rt-priority", MDYN_OPTION_NUMBER, &o->rt_priority, 1.0, 99.0, MDYN_OPTION_INTEGER, 0, 0, &o->have_rt},
@@ -434,8 +438,22 @@ static int run(app *a, const options *o)
             }
         }
         if (now_us() < a->release_wall_us) continue;                       /* not released yet */
+        if (a->linger_until_us != 0) {
+            if (now_us() >= a->linger_until_us) return 0;
+            continue;
+        }
         rc = after_step(a, o);
-        if (rc != 0) return (rc > 0) ? 0 : -1;
+        if (rc < 0) return -1;
+        if (rc > 0) {
+            /* --duration is over: the run's record ends here. With --linger
+             * the actuators keep answering, so that the controller can be
+             * stopped first and does not see the arm vanish. */
+            log_event(a, "end", -1, (double)(sim->t_us - sim->start_us) * 1e-6, 0.0);
+            if (a->csv != NULL) (void)fflush(a->csv);
+            if (a->events != NULL) (void)fflush(a->events);
+            if (o->linger_s <= 0.0) return 0;
+            a->linger_until_us = now_us() + (uint64_t)(o->linger_s * 1e6);
+        }
     }
     return 0;
 }
