@@ -6,7 +6,9 @@
 #     build variant, from BUILD_DIR/urdf2mdyn.flags) and compares the model
 #     with the committed Pinocchio reference (tests/data/ref_*.h);
 #  2. checks that the committed generated models (tests/data/model_*.c) are
-#     what the tool writes today, and that --format text is well formed;
+#     what the tool writes today, that --format text is well formed, and
+#     that --format table (a const mdyn_model, through the build's
+#     mdyn_model2c) matches the reference too;
 #  3. checks the failure cases: exact message and exit status 1.
 # Usage: sh tests/integration/check_urdf2mdyn.sh BUILD_DIR [SCALAR]
 set -u
@@ -73,6 +75,27 @@ for c in $cases; do
     fi
     if ! "$work/$name"; then
         echo "check_urdf2mdyn: FAIL: $name: does not match the reference"
+        fail=1
+    fi
+    # --format table: the const mdyn_model for firmware, written by this
+    # build's mdyn_model2c, matches the reference as the builder does.
+    # shellcheck disable=SC2086
+    if ! python3 $tool "$urdf" --base "$base" $opts --name "$name" --format table \
+        --model2c "$build/bin/mdyn_model2c" --out "$work/${name}_table.c" 2> "$work/err"; then
+        echo "check_urdf2mdyn: FAIL: $name: --format table:"
+        cat "$work/err"
+        fail=1
+    # shellcheck disable=SC2086
+    elif ! $MDYN_CC $MDYN_CPPFLAGS $MDYN_CFLAGS -Itests -I"$work" \
+        -DMODEL_TABLE_FILE="\"${name}_table.c\"" -DMODEL_TABLE="mdyn_model_$name" \
+        -DREF_HEADER="\"data/ref_$name.h\"" -DREF="ref_$name" \
+        tests/data/urdf/check_driver.c "$lib" $MDYN_LDFLAGS $MDYN_LDLIBS -o "$work/${name}_table" \
+        > "$work/cc.txt" 2>&1; then
+        echo "check_urdf2mdyn: FAIL: $name: the --format table output does not compile:"
+        cat "$work/cc.txt"
+        fail=1
+    elif ! "$work/${name}_table"; then
+        echo "check_urdf2mdyn: FAIL: $name: the --format table model does not match the reference"
         fail=1
     fi
     # The committed output equals today's, apart from the provenance lines.
@@ -146,9 +169,12 @@ expect $u/arm_serial.urdf \
     "urdf2mdyn: error: $u/arm_serial.urdf: base link 'nobase' is not defined in the URDF" --base nobase --tip tool
 expect $u/no_such_file.urdf \
     "urdf2mdyn: error: $u/no_such_file.urdf: cannot read: No such file or directory" --base a --tip b
+expect $u/arm_serial.urdf \
+    "urdf2mdyn: error: --model2c /nonexistent/mdyn_model2c: cannot run: No such file or directory" \
+    --base base_link --tip tool --format table --model2c /nonexistent/mdyn_model2c
 
 if [ "$fail" -ne 0 ]; then
     echo "check_urdf2mdyn: FAIL"
     exit 1
 fi
-echo "check_urdf2mdyn: OK: 4 URDFs generated, compiled and matched; 11 failure messages exact"
+echo "check_urdf2mdyn: OK: 4 URDFs generated (C builders and const tables), compiled and matched; 12 failure messages exact"
