@@ -476,6 +476,103 @@ static inline mdyn_real mdyn_min(mdyn_real a, mdyn_real b) { return mdyn_lt(b, a
 static inline mdyn_real mdyn_max(mdyn_real a, mdyn_real b) { return mdyn_lt(a, b) ? b : a; }
 
 /*
+ * Scale factors of integer protocol values (encoder increments, drive
+ * velocity units, per mille torque): mdyn_scale holds a factor k with more
+ * precision than a real of the fixed-point build can (2 pi / 65536 rad per
+ * increment is 6 Q16.16 steps, 4.5 % low; as an mdyn_scale it is exact to
+ * 2^-30). Built once (initialisation), applied per frame:
+ *   mdyn_scale_from_real(x), mdyn_scale_from_u32(n), mdyn_scale_two_pi()
+ *                        k = x, n, 2 pi
+ *   mdyn_scale_mul(a, b), mdyn_scale_div(a, b)
+ *                        a b, a / b (b not zero; a zero b gives zero)
+ *   mdyn_scale_is_valid(k)  1 when k is finite and not zero
+ *   mdyn_scale_count(k, n)  k n for an integer n, as a real
+ *   mdyn_scale_apply(k, x)  k x for a real x
+ *   mdyn_scale_to_count(k, x, &n)
+ *                        n = k x rounded to the nearest integer (ties away
+ *                        from zero); 1 when x is finite and |k x| rounds to
+ *                        at most 2^31 - 1, else 0 with *n unchanged.
+ * Fixed point: k = m 2^-e with m an int32 of magnitude in [2^30, 2^31) (or
+ * 0) and e an int32: from_real and from_u32 are exact (n above 2^31 loses
+ * its lowest bit), two_pi is within 2^-31 relative, mul and div within
+ * 2^-30 relative each. count, apply and to_count form the product in int64
+ * (|n m| < 2^62) and round once, to the nearest 2^-16 (count, apply) or
+ * integer (to_count), ties away from zero; a real result beyond the Q16.16
+ * range saturates and counts in mdyn_fixed_overflow_count like every
+ * operation. So the error of a converted value is at most half a step plus
+ * |result| times the error of k (2^-28 relative for a k of three
+ * operations): below 0.6 step for any result within range. Cost: count and
+ * apply one 32x32->64 multiply and a 64-bit shift; mul, div (one 64-bit
+ * division) and the normalisation loops belong to initialisation. Out of
+ * line (src/scalar.c). Floating point: k is a real and every operation is
+ * the real one (count converts n to the real type first).
+ */
+/* The names carry the build's settings in every build (inline in the
+ * floating-point ones, so that each has one spelling). */
+#define mdyn_scale_from_real MDYN_CORE_API(mdyn_scale_from_real)
+#define mdyn_scale_from_u32 MDYN_CORE_API(mdyn_scale_from_u32)
+#define mdyn_scale_mul MDYN_CORE_API(mdyn_scale_mul)
+#define mdyn_scale_div MDYN_CORE_API(mdyn_scale_div)
+#define mdyn_scale_count MDYN_CORE_API(mdyn_scale_count)
+#define mdyn_scale_apply MDYN_CORE_API(mdyn_scale_apply)
+#define mdyn_scale_to_count MDYN_CORE_API(mdyn_scale_to_count)
+#if MDYN_SCALAR_IS_FIXED
+typedef struct {
+    int32_t m; /* mantissa, 0 or |m| in [2^30, 2^31) */
+    int32_t e; /* k = m 2^-e */
+} mdyn_scale;
+mdyn_scale mdyn_scale_from_real(mdyn_real x);
+mdyn_scale mdyn_scale_from_u32(uint32_t n);
+mdyn_scale mdyn_scale_mul(mdyn_scale a, mdyn_scale b);
+mdyn_scale mdyn_scale_div(mdyn_scale a, mdyn_scale b);
+mdyn_real mdyn_scale_count(mdyn_scale k, int32_t n);
+mdyn_real mdyn_scale_apply(mdyn_scale k, mdyn_real x);
+int mdyn_scale_to_count(mdyn_scale k, mdyn_real x, int32_t *n);
+static inline mdyn_scale mdyn_scale_two_pi(void)
+{
+    /* round(2 pi 2^28) = 1686629713.07 */
+    const mdyn_scale k = {1686629713, 28};
+    return k;
+}
+static inline int mdyn_scale_is_valid(mdyn_scale k) { return (k.m != 0) ? 1 : 0; }
+#else
+typedef struct {
+    mdyn_real k;
+} mdyn_scale;
+static inline mdyn_scale mdyn_scale_from_real(mdyn_real x)
+{
+    mdyn_scale s;
+    s.k = x;
+    return s;
+}
+static inline mdyn_scale mdyn_scale_from_u32(uint32_t n) { return mdyn_scale_from_real((mdyn_real)n); }
+static inline mdyn_scale mdyn_scale_two_pi(void) { return mdyn_scale_from_real(MDYN_REAL_C(6.283185307179586476925286766559)); }
+static inline mdyn_scale mdyn_scale_mul(mdyn_scale a, mdyn_scale b) { return mdyn_scale_from_real(a.k * b.k); }
+static inline mdyn_scale mdyn_scale_div(mdyn_scale a, mdyn_scale b)
+{
+    return mdyn_scale_from_real(mdyn_eq(b.k, MDYN_REAL_C(0.0)) ? MDYN_REAL_C(0.0) : (a.k / b.k));
+}
+static inline int mdyn_scale_is_valid(mdyn_scale k)
+{
+    return ((mdyn_isfinite(k.k) != 0) && !mdyn_eq(k.k, MDYN_REAL_C(0.0))) ? 1 : 0;
+}
+static inline mdyn_real mdyn_scale_count(mdyn_scale k, int32_t n) { return (mdyn_real)n * k.k; }
+static inline mdyn_real mdyn_scale_apply(mdyn_scale k, mdyn_real x) { return k.k * x; }
+static inline int mdyn_scale_to_count(mdyn_scale k, mdyn_real x, int32_t *n)
+{
+    const mdyn_real y = k.k * x;
+    int ok = 0;
+    /* NaN fails both compares; in float the bounds round to +-2^31, and
+     * every float below 2^31 in magnitude fits an int32 after rounding. */
+    if ((y > MDYN_REAL_C(-2147483647.5)) && (y < MDYN_REAL_C(2147483647.5))) {
+        *n = (int32_t)((y >= MDYN_REAL_C(0.0)) ? (y + MDYN_REAL_C(0.5)) : (y - MDYN_REAL_C(0.5)));
+        ok = 1;
+    }
+    return ok;
+}
+#endif
+
+/*
  * Overflow detection across a call: every public algorithm takes
  *   const uint32_t mark = mdyn_overflow_mark();
  * on entry and fails with MDYN_ERR_NONFINITE_RESULT when

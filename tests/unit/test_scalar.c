@@ -5,6 +5,7 @@
  * mul, madd, div against exact integer references, saturation to the rails
  * with the sticky counter, the double conversions and MDYN_REAL_C, sincos
  * over a dense grid of the whole range, and an algorithm that saturates.
+ * In every build the scale factors of integer counts (mdyn_scale).
  */
 #include <math.h>
 #include <setjmp.h>
@@ -438,6 +439,117 @@ static void test_fixed_algorithm_saturates(void **state)
 }
 #endif
 
+/* ---- mdyn_scale: factors of integer counts (every build) ------------- */
+
+/* The value a scale holds, exactly (fixed: m 2^-e). */
+static double scale_value(mdyn_scale k)
+{
+#if MDYN_SCALAR_IS_FIXED
+    return ldexp((double)k.m, -(int)k.e);
+#else
+    return (double)k.k;
+#endif
+}
+
+#if MDYN_SCALAR_IS_DOUBLE
+#define SCALE_REL_TOL 1e-15
+#elif MDYN_SCALAR_IS_FLOAT
+#define SCALE_REL_TOL 5e-7
+#else
+/* Two divisions of at most 2^-30 each: 1.9e-9; measured 8.98e-10
+ * (2 pi / N / g over 100,000 random N and g). */
+#define SCALE_REL_TOL 1.9e-9
+#endif
+
+static void test_scale_factors(void **state)
+{
+    double worst = 0.0;
+    int i;
+    (void)state;
+#if MDYN_SCALAR_IS_FIXED
+    /* 2 pi within 2^-31; integers below 2^31 exact, above it rounded at
+     * their lowest bit. */
+    assert_true(fabs(scale_value(mdyn_scale_two_pi()) - 2.0 * M_PI) <= 2.0 * M_PI * ldexp(1.0, -31));
+    assert_true(scale_value(mdyn_scale_from_u32(16777216u)) == 16777216.0);
+    assert_true(scale_value(mdyn_scale_from_u32(2147483647u)) == 2147483647.0);
+    assert_true(fabs(scale_value(mdyn_scale_from_u32(4294967295u)) - 4294967295.0) <= 1.0);
+    assert_true(scale_value(mdyn_scale_from_real(MDYN_REAL_C(-0.75))) == -0.75);
+    assert_true(scale_value(mdyn_scale_from_real(TR(ldexp(1.0, -16)))) == ldexp(1.0, -16));
+#endif
+    assert_int_equal(mdyn_scale_is_valid(mdyn_scale_from_u32(0u)), 0);
+    assert_int_equal(mdyn_scale_is_valid(mdyn_scale_from_real(MDYN_REAL_C(0.0))), 0);
+    assert_int_equal(mdyn_scale_is_valid(mdyn_scale_div(mdyn_scale_two_pi(), mdyn_scale_from_u32(0u))), 0);
+    assert_int_equal(mdyn_scale_is_valid(mdyn_scale_two_pi()), 1);
+    tu_seed(31);
+    for (i = 0; i < 100000; ++i) {
+        const uint32_t n = (uint32_t)floor(ldexp(1.0, 12 + tu_randint(13)) * tu_uniform(1.0, 2.0));
+        const double g = TD(TR(tu_uniform(1.0, 100.0)));
+        const mdyn_scale k = mdyn_scale_div(mdyn_scale_div(mdyn_scale_two_pi(), mdyn_scale_from_u32(n)),
+                                            mdyn_scale_from_real(TR(g)));
+        const mdyn_scale p = mdyn_scale_mul(mdyn_scale_from_real(TR(-g)), mdyn_scale_from_u32(n));
+        const double want = 2.0 * M_PI / ((double)n * g);
+        double e = fabs(scale_value(k) - want) / want;
+        if (e > worst) worst = e;
+        e = fabs(scale_value(p) + g * (double)n) / (g * (double)n);
+        if (e > worst) worst = e;
+    }
+    print_message("mdyn_scale: worst relative error %.3g (tolerance %.3g)\n", worst, SCALE_REL_TOL);
+    assert_true(worst <= SCALE_REL_TOL);
+}
+
+#if MDYN_SCALAR_IS_FIXED
+/* count, apply and to_count round once: within half a unit of the exact
+ * product of the held factor (the int64 reference below is exact). */
+static void test_scale_apply_rounding(void **state)
+{
+    const mdyn_scale one = mdyn_scale_from_u32(1u);
+    const mdyn_scale three_halves = mdyn_scale_div(mdyn_scale_from_u32(3u), mdyn_scale_from_u32(2u));
+    int32_t n = 7;
+    uint32_t mark;
+    int i;
+    (void)state;
+    /* ties away from zero */
+    assert_int_equal(mdyn_scale_to_count(three_halves, MDYN_REAL_C(1.0), &n), 1);
+    assert_int_equal(n, 2);
+    assert_int_equal(mdyn_scale_to_count(three_halves, MDYN_REAL_C(-1.0), &n), 1);
+    assert_int_equal(n, -2);
+    assert_int_equal(mdyn_scale_to_count(one, MDYN_REAL_C(-2.4), &n), 1);
+    assert_int_equal(n, -2);
+    assert_true(mdyn_eq(mdyn_scale_count(three_halves, -3), MDYN_REAL_C(-4.5)));
+    /* beyond int32 or non-finite: refused, *n unchanged */
+    n = 7;
+    assert_int_equal(mdyn_scale_to_count(mdyn_scale_from_u32(1000000u), MDYN_REAL_C(3000.0), &n), 0);
+    assert_int_equal(mdyn_scale_to_count(one, MDYN_REAL_SAT_MAX, &n), 0);
+    assert_int_equal(n, 7);
+    assert_int_equal(mdyn_scale_to_count(mdyn_scale_from_u32(65536u), MDYN_REAL_C(32767.0), &n), 1);
+    assert_int_equal(n, 2147418112);
+    /* a real result beyond Q16.16 saturates and is counted */
+    mark = mdyn_overflow_mark();
+    assert_true(mdyn_eq(mdyn_scale_count(one, 32767), MDYN_REAL_C(32767.0)));
+    assert_int_equal(mdyn_overflow_since(mark), 0);
+    assert_true(mdyn_eq(mdyn_scale_count(one, -32768), MDYN_REAL_SAT_MIN));
+    assert_int_equal(mdyn_overflow_since(mark), 1);
+    mark = mdyn_overflow_mark();
+    assert_true(mdyn_eq(mdyn_scale_count(one, INT32_MAX), MDYN_REAL_SAT_MAX));
+    assert_true(mdyn_eq(mdyn_scale_apply(mdyn_scale_from_u32(2u), MDYN_REAL_C(20000.0)), MDYN_REAL_SAT_MAX));
+    assert_int_equal(mdyn_fixed_overflow_count - mark, 2);
+    assert_int_equal(mdyn_isfinite(mdyn_scale_apply(one, MDYN_REAL_SAT_MIN)), 0);
+    tu_seed(32);
+    for (i = 0; i < 200000; ++i) {
+        const mdyn_scale k = mdyn_scale_div(mdyn_scale_two_pi(), mdyn_scale_from_u32((uint32_t)(1u + (uint32_t)tu_randint(1 << 24))));
+        const int32_t c = (int32_t)floor(tu_uniform(-2147483648.0, 2147483647.0));
+        const int64_t p = (int64_t)c * k.m; /* exact; result = p 2^(16 - e) */
+        const int32_t sh = k.e - 16;
+        const int64_t mag = (p < 0) ? -p : p;
+        const int64_t r = (mag + ((int64_t)1 << (sh - 1))) >> sh; /* sh is 19..55 here */
+        const int64_t want = (p < 0) ? -r : r;
+        const mdyn_real y = mdyn_scale_count(k, c);
+        if (want > INT32_MAX - 1 || want < -(INT32_MAX - 1)) continue;
+        assert_true(raw(y) == want);
+    }
+}
+#endif
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -445,7 +557,9 @@ int main(void)
         cmocka_unit_test(test_sincos_large),
         cmocka_unit_test(test_sincos_nonfinite),
         cmocka_unit_test(test_rsqrt_near_one),
+        cmocka_unit_test(test_scale_factors),
 #if MDYN_SCALAR_IS_FIXED
+        cmocka_unit_test(test_scale_apply_rounding),
         cmocka_unit_test(test_fixed_mul_madd_rounding),
         cmocka_unit_test(test_fixed_div_rounding),
         cmocka_unit_test(test_fixed_saturation),
