@@ -12,8 +12,8 @@
 #define TWO_PI MDYN_REAL_C(6.283185307179586476925286766559)
 #define ONE MDYN_REAL_C(1.0)
 #define ZERO MDYN_REAL_C(0.0)
-/* 2 pi / 65536: rad per increment of a 16-bit-per-turn encoder. */
-#define RAD_PER_INC16 MDYN_REAL_C(9.5873799242852576e-5)
+/* Increments per turn of the CiA 402 default, a 16-bit-per-turn encoder. */
+#define INC_PER_TURN16 65536U
 #if MDYN_SCALAR_IS_FIXED
 /* The smallest unit scale Q16.16 holds to 0.05 %: 1000 steps. */
 /* cppcheck-suppress misra-c2012-2.5 */
@@ -45,6 +45,8 @@ int mdyn_can_joint_config_default(mdyn_can_joint_config *c, uint32_t protocol, u
     c->cia402_mapping = NULL;
     c->cia402_mode = (int8_t)MDYN_CIA402_MODE_CST;
     c->heartbeat_timeout_us = 0U;
+    c->position_per_turn = 0U;
+    c->velocity_per_turn = 0U;
     switch (protocol) {
     case MDYN_CAN_PROTO_MIT:
     case MDYN_CAN_PROTO_MIT_DAMIAO: break;
@@ -53,8 +55,11 @@ int mdyn_can_joint_config_default(mdyn_can_joint_config *c, uint32_t protocol, u
         c->velocity_scale = TWO_PI;
         break;
     case MDYN_CAN_PROTO_CIA402:
-        c->position_scale = RAD_PER_INC16;
-        c->velocity_scale = RAD_PER_INC16;
+        /* counts per turn, not a real scale: exact in every build */
+        c->position_scale = ZERO;
+        c->velocity_scale = ZERO;
+        c->position_per_turn = INC_PER_TURN16;
+        c->velocity_per_turn = INC_PER_TURN16;
         c->heartbeat_timeout_us = 300000U;
         break;
     default: rc = MDYN_ERR_BAD_ARG; break;
@@ -72,32 +77,42 @@ static int positive(mdyn_real x)
     return ((mdyn_isfinite(x) != 0) && mdyn_gt(x, ZERO)) ? 1 : 0;
 }
 
-int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
+/* A unit is either counts per turn (scale 0) or a real scale (count 0). */
+static int unit_ok(mdyn_real scale, uint32_t per_turn)
+{
+    int ok;
+    if (per_turn != 0U) {
+        ok = mdyn_eq(scale, ZERO) ? 1 : 0;
+    } else {
+        ok = positive(scale);
+#if MDYN_SCALAR_IS_FIXED
+        /* A scale of a few Q16.16 steps would be off by percent (2 pi /
+         * 65536 is 6 steps, 4.5 % low): refuse what cannot be held to
+         * 0.05 %; such encoders give their counts per turn instead. */
+        if (mdyn_lt(scale, SCALE_MIN_FIXED)) {
+            ok = 0;
+        }
+#endif
+    }
+    return ok;
+}
+
+/* mdyn_can_joint_config_check for a c that is not NULL. */
+static int config_check(const mdyn_can_joint_config *c)
 {
     int ok = 1;
     uint32_t proto;
     uint32_t node;
-    if (c == NULL) {
-        return MDYN_ERR_NULL;
-    }
     proto = (uint32_t)c->protocol;
     node = (uint32_t)c->node_id;
     if ((c->direction != 1) && (c->direction != -1)) {
         ok = 0;
     }
-    if ((positive(c->gear_ratio) == 0) || (positive(c->position_scale) == 0) ||
-        (positive(c->velocity_scale) == 0) || (positive(c->torque_limit) == 0) ||
+    if ((positive(c->gear_ratio) == 0) || (unit_ok(c->position_scale, c->position_per_turn) == 0) ||
+        (unit_ok(c->velocity_scale, c->velocity_per_turn) == 0) || (positive(c->torque_limit) == 0) ||
         (mdyn_isfinite(c->zero_offset) == 0) || (c->stale_after_us == 0U)) {
         ok = 0;
     }
-#if MDYN_SCALAR_IS_FIXED
-    /* A scale of a few Q16.16 steps would be off by percent (the 16-bit
-     * encoder's 2 pi / 65536 is 6 steps, 4.5 % low): refuse what cannot be
-     * held to 0.05 %. Fine encoders need the integer counts path (open). */
-    if (mdyn_lt(c->position_scale, SCALE_MIN_FIXED) || mdyn_lt(c->velocity_scale, SCALE_MIN_FIXED)) {
-        ok = 0;
-    }
-#endif
     switch (proto) {
     case MDYN_CAN_PROTO_MIT:
     case MDYN_CAN_PROTO_MIT_DAMIAO:
@@ -141,6 +156,14 @@ int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
     return (ok != 0) ? MDYN_OK : MDYN_ERR_CAN_BAD_CONFIG;
 }
 
+int mdyn_can_joint_config_check(const mdyn_can_joint_config *c)
+{
+    if (c == NULL) {
+        return MDYN_ERR_NULL;
+    }
+    return config_check(c);
+}
+
 #if MDYN_SCALAR_IS_FLOATING
 /* Nm at the motor per protocol torque unit. */
 static mdyn_real torque_scale(const mdyn_can_joint_config *c)
@@ -158,6 +181,71 @@ static mdyn_real dir(const mdyn_can_joint_config *c)
     return (c->direction < 0) ? MDYN_REAL_C(-1.0) : ONE;
 }
 
+/* ---- the factors as mdyn_scale (mdyn_can_joint_units) ----------------- */
+
+/* Motor rad (rad/s) per protocol unit: 2 pi / per_turn, or the scale. */
+static mdyn_scale unit_scale(mdyn_real scale, uint32_t per_turn)
+{
+    return (per_turn != 0U) ? mdyn_scale_div(mdyn_scale_two_pi(), mdyn_scale_from_u32(per_turn))
+                            : mdyn_scale_from_real(scale);
+}
+
+/* d s / g: joint units per protocol unit, for a unit scale s. */
+static mdyn_scale in_scale(const mdyn_can_joint_config *c, mdyn_scale s)
+{
+    return mdyn_scale_mul(mdyn_scale_from_real(dir(c)), mdyn_scale_div(s, mdyn_scale_from_real(c->gear_ratio)));
+}
+
+/* d g / s: protocol units per joint unit. */
+static mdyn_scale out_scale(const mdyn_can_joint_config *c, mdyn_scale s)
+{
+    return mdyn_scale_mul(mdyn_scale_from_real(dir(c)), mdyn_scale_div(mdyn_scale_from_real(c->gear_ratio), s));
+}
+
+/* st g: joint Nm per protocol torque unit, without the direction. The
+ * per mille divides by an exact 1000 (no 0.001 literal, which Q16.16
+ * holds 0.7 % off). */
+static mdyn_scale torque_gain(const mdyn_can_joint_config *c)
+{
+    mdyn_scale st = mdyn_scale_from_real(ONE);
+    if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
+        st = mdyn_scale_div(mdyn_scale_from_real(c->rated_torque), mdyn_scale_from_u32(1000U));
+    }
+    return mdyn_scale_mul(st, mdyn_scale_from_real(c->gear_ratio));
+}
+
+int mdyn_can_joint_units_init(const mdyn_can_joint_config *c, mdyn_can_joint_units *u)
+{
+    int rc;
+    if ((c == NULL) || (u == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    rc = config_check(c);
+    if (rc == MDYN_OK) {
+        mdyn_can_joint_units t;
+        const mdyn_scale sp = unit_scale(c->position_scale, c->position_per_turn);
+        const mdyn_scale sv = unit_scale(c->velocity_scale, c->velocity_per_turn);
+        const mdyn_scale tg = torque_gain(c);
+        t.position_to_si = in_scale(c, sp);
+        t.position_from_si = out_scale(c, sp);
+        t.velocity_to_si = in_scale(c, sv);
+        t.velocity_from_si = out_scale(c, sv);
+        t.torque_to_si = mdyn_scale_mul(mdyn_scale_from_real(dir(c)), tg);
+        t.torque_from_si = mdyn_scale_div(mdyn_scale_from_real(dir(c)), tg);
+        t.zero_offset = c->zero_offset;
+        t.torque_limit = c->torque_limit;
+        /* a float build can overflow or underflow on extreme values */
+        if ((mdyn_scale_is_valid(t.position_to_si) == 0) || (mdyn_scale_is_valid(t.position_from_si) == 0) ||
+            (mdyn_scale_is_valid(t.velocity_to_si) == 0) || (mdyn_scale_is_valid(t.velocity_from_si) == 0) ||
+            (mdyn_scale_is_valid(t.torque_to_si) == 0) || (mdyn_scale_is_valid(t.torque_from_si) == 0)) {
+            rc = MDYN_ERR_CAN_BAD_CONFIG;
+        } else {
+            *u = t;
+        }
+    }
+    return rc;
+}
+
 /* Stores y into *out when finite and nothing saturated since mark (fixed
  * point: a rail divided by a gear ratio is finite again). */
 static int finish(mdyn_real y, mdyn_real *out, uint32_t mark)
@@ -170,6 +258,114 @@ static int finish(mdyn_real y, mdyn_real *out, uint32_t mark)
     return rc;
 }
 
+int mdyn_can_joint_position_from_counts(const mdyn_can_joint_units *u, int32_t counts, mdyn_real *si)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    return finish(mdyn_sub(mdyn_scale_count(u->position_to_si, counts), u->zero_offset), si, mark);
+}
+
+int mdyn_can_joint_velocity_from_counts(const mdyn_can_joint_units *u, int32_t counts, mdyn_real *si)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    return finish(mdyn_scale_count(u->velocity_to_si, counts), si, mark);
+}
+
+int mdyn_can_joint_torque_from_counts(const mdyn_can_joint_units *u, int32_t counts, mdyn_real *si)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (si == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    return finish(mdyn_scale_count(u->torque_to_si, counts), si, mark);
+}
+
+/* round(k x) into *counts; x is finite, mark taken before x was formed. */
+static int to_counts(mdyn_scale k, mdyn_real x, int32_t *counts, uint32_t mark)
+{
+    int32_t n = 0;
+    int rc = MDYN_ERR_NONFINITE_RESULT;
+    if ((mdyn_overflow_since(mark) == 0) && (mdyn_scale_to_count(k, x, &n) != 0)) {
+        *counts = n;
+        rc = MDYN_OK;
+    }
+    return rc;
+}
+
+int mdyn_can_joint_position_to_counts(const mdyn_can_joint_units *u, mdyn_real si, int32_t *counts)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (counts == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    return to_counts(u->position_from_si, mdyn_add(si, u->zero_offset), counts, mark);
+}
+
+int mdyn_can_joint_velocity_to_counts(const mdyn_can_joint_units *u, mdyn_real si, int32_t *counts)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (counts == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    return to_counts(u->velocity_from_si, si, counts, mark);
+}
+
+int mdyn_can_joint_torque_to_counts(const mdyn_can_joint_units *u, mdyn_real si, int32_t *counts)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    if ((u == NULL) || (counts == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(si) == 0) {
+        return MDYN_ERR_NONFINITE_ARG;
+    }
+    return to_counts(u->torque_from_si, si, counts, mark);
+}
+
+int mdyn_can_joint_torque_command_i16(const mdyn_can_joint_units *u, mdyn_real tau, int16_t *raw, int *clamped)
+{
+    const uint32_t mark = mdyn_overflow_mark();
+    int was = 0;
+    int32_t n = 0;
+    int rc;
+    if ((u == NULL) || (raw == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if (mdyn_isfinite(tau) == 0) {
+        return MDYN_ERR_NONFINITE_TAU;
+    }
+    rc = to_counts(u->torque_from_si, can_clamp(tau, mdyn_neg(u->torque_limit), u->torque_limit, &was), &n, mark);
+    if (rc == MDYN_OK) {
+        if (n > 32767) {
+            n = 32767;
+            was = 1;
+        } else if (n < -32767) {
+            n = -32767;
+            was = 1;
+        } else {
+            /* within the int16 range */
+        }
+        *raw = (int16_t)n;
+        if (clamped != NULL) {
+            *clamped = was;
+        }
+    }
+    return rc;
+}
+
+/* ---- protocol values as reals ------------------------------------------ */
+
 int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw, mdyn_real *si)
 {
     const uint32_t mark = mdyn_overflow_mark();
@@ -180,7 +376,12 @@ int mdyn_can_joint_position_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
     if (mdyn_isfinite(raw) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_sub(mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw), c->gear_ratio), c->zero_offset);
+    if (c->position_per_turn != 0U) {
+        y = mdyn_scale_apply(in_scale(c, unit_scale(ZERO, c->position_per_turn)), raw);
+        y = mdyn_sub(y, c->zero_offset);
+    } else {
+        y = mdyn_sub(mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->position_scale), raw), c->gear_ratio), c->zero_offset);
+    }
     return finish(y, si, mark);
 }
 
@@ -194,7 +395,11 @@ int mdyn_can_joint_velocity_to_si(const mdyn_can_joint_config *c, mdyn_real raw,
     if (mdyn_isfinite(raw) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw), c->gear_ratio);
+    if (c->velocity_per_turn != 0U) {
+        y = mdyn_scale_apply(in_scale(c, unit_scale(ZERO, c->velocity_per_turn)), raw);
+    } else {
+        y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), c->velocity_scale), raw), c->gear_ratio);
+    }
     return finish(y, si, mark);
 }
 
@@ -210,7 +415,8 @@ int mdyn_can_joint_torque_to_si(const mdyn_can_joint_config *c, mdyn_real raw, m
     }
 #if MDYN_SCALAR_IS_FIXED
     if ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402) {
-        y = mdyn_mul(mdyn_mul(mdyn_mul(dir(c), c->rated_torque), mdyn_div(raw, MDYN_REAL_C(1000.0))), c->gear_ratio);
+        /* rated / 1000 is no Q16.16 number worth having: one exact factor */
+        y = mdyn_scale_apply(mdyn_scale_mul(mdyn_scale_from_real(dir(c)), torque_gain(c)), raw);
     } else {
         y = mdyn_mul(mdyn_mul(dir(c), raw), c->gear_ratio);
     }
@@ -230,7 +436,11 @@ int mdyn_can_joint_position_from_si(const mdyn_can_joint_config *c, mdyn_real si
     if (mdyn_isfinite(si) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio), c->position_scale);
+    if (c->position_per_turn != 0U) {
+        y = mdyn_scale_apply(out_scale(c, unit_scale(ZERO, c->position_per_turn)), mdyn_add(si, c->zero_offset));
+    } else {
+        y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), mdyn_add(si, c->zero_offset)), c->gear_ratio), c->position_scale);
+    }
     return finish(y, raw, mark);
 }
 
@@ -244,7 +454,11 @@ int mdyn_can_joint_velocity_from_si(const mdyn_can_joint_config *c, mdyn_real si
     if (mdyn_isfinite(si) == 0) {
         return MDYN_ERR_NONFINITE_ARG;
     }
-    y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio), c->velocity_scale);
+    if (c->velocity_per_turn != 0U) {
+        y = mdyn_scale_apply(out_scale(c, unit_scale(ZERO, c->velocity_per_turn)), si);
+    } else {
+        y = mdyn_div(mdyn_mul(mdyn_mul(dir(c), si), c->gear_ratio), c->velocity_scale);
+    }
     return finish(y, raw, mark);
 }
 
@@ -253,11 +467,9 @@ static int torque_from_si(const mdyn_can_joint_config *c, mdyn_real si, mdyn_rea
 {
     const uint32_t mark = mdyn_overflow_mark();
 #if MDYN_SCALAR_IS_FIXED
-    /* per mille of the rated torque: divide by g rated first, then scale, so
-     * that 0.001 (66 steps, 0.7 % off) never enters */
+    /* per mille of the rated torque: one exact factor 1000 d / (g rated) */
     const mdyn_real y = ((uint32_t)c->protocol == MDYN_CAN_PROTO_CIA402)
-                            ? mdyn_mul(mdyn_div(mdyn_mul(dir(c), si), mdyn_mul(c->gear_ratio, c->rated_torque)),
-                                       MDYN_REAL_C(1000.0))
+                            ? mdyn_scale_apply(mdyn_scale_div(mdyn_scale_from_real(dir(c)), torque_gain(c)), si)
                             : mdyn_div(mdyn_mul(dir(c), si), c->gear_ratio);
 #else
     const mdyn_real y = mdyn_div(mdyn_mul(dir(c), si), mdyn_mul(c->gear_ratio, torque_scale(c)));

@@ -185,12 +185,16 @@ int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, 
     }
     *bus = zero;
     for (i = 0; (i < n) && (rc == MDYN_OK); ++i) {
-        rc = mdyn_can_joint_config_check(&joints[i]);
+        /* checks the joint; its integer-unit factors, once, for the feedback
+         * and commands of CiA 402 */
+        rc = mdyn_can_joint_units_init(&joints[i], &bus->units[i]);
     }
     if ((rc == MDYN_OK) && (check_ids(joints, n) == 0)) {
         rc = MDYN_ERR_CAN_BAD_CONFIG;
     }
-    if (rc == MDYN_OK) {
+    if (rc != MDYN_OK) {
+        *bus = zero;
+    } else {
         bus->config = joints;
         bus->transport = transport;
         bus->n = n;
@@ -312,27 +316,15 @@ static void set_fault(mdyn_jointbus *bus, int j)
     }
 }
 
-/* Stores converted position / velocity / torque; MDYN_OK or a code. */
-static int store_feedback(mdyn_jointbus *bus, int j, const mdyn_real *raw_p, const mdyn_real *raw_v,
-                          const mdyn_real *raw_t, uint64_t t)
+/* Stores the position / velocity / torque converted into p, v, tq (those
+ * whose raw pointer is not NULL) when rc is MDYN_OK; MDYN_OK or a code. */
+static int commit_feedback(mdyn_jointbus *bus, int j, int rc, const void *raw_p, const void *raw_v,
+                           const void *raw_t, mdyn_real p, mdyn_real v, mdyn_real tq, uint64_t t)
 {
-    const mdyn_can_joint_config *c = &bus->config[j];
     mdyn_joint_state *s = &bus->joint[j];
-    mdyn_real p = s->position;
-    mdyn_real v = s->velocity;
-    mdyn_real tq = s->torque;
-    int rc = MDYN_OK;
-    if (raw_p != NULL) {
-        rc = mdyn_can_joint_position_to_si(c, *raw_p, &p);
-    }
-    if ((rc == MDYN_OK) && (raw_v != NULL)) {
-        rc = mdyn_can_joint_velocity_to_si(c, *raw_v, &v);
-    }
-    if ((rc == MDYN_OK) && (raw_t != NULL)) {
-        rc = mdyn_can_joint_torque_to_si(c, *raw_t, &tq);
-    }
-    if (rc != MDYN_OK) {
-        rc = MDYN_ERR_CAN_BAD_VALUE;
+    int r = rc;
+    if (r != MDYN_OK) {
+        r = MDYN_ERR_CAN_BAD_VALUE;
     } else {
         if (raw_p != NULL) {
             s->position = p;
@@ -351,7 +343,52 @@ static int store_feedback(mdyn_jointbus *bus, int j, const mdyn_real *raw_p, con
             ++s->feedback_count;
         }
     }
-    return rc;
+    return r;
+}
+
+/* Stores converted position / velocity / torque; MDYN_OK or a code. */
+static int store_feedback(mdyn_jointbus *bus, int j, const mdyn_real *raw_p, const mdyn_real *raw_v,
+                          const mdyn_real *raw_t, uint64_t t)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    const mdyn_joint_state *s = &bus->joint[j];
+    mdyn_real p = s->position;
+    mdyn_real v = s->velocity;
+    mdyn_real tq = s->torque;
+    int rc = MDYN_OK;
+    if (raw_p != NULL) {
+        rc = mdyn_can_joint_position_to_si(c, *raw_p, &p);
+    }
+    if ((rc == MDYN_OK) && (raw_v != NULL)) {
+        rc = mdyn_can_joint_velocity_to_si(c, *raw_v, &v);
+    }
+    if ((rc == MDYN_OK) && (raw_t != NULL)) {
+        rc = mdyn_can_joint_torque_to_si(c, *raw_t, &tq);
+    }
+    return commit_feedback(bus, j, rc, raw_p, raw_v, raw_t, p, v, tq, t);
+}
+
+/* The same for integer counts (CiA 402), through the joint's units: int32
+ * positions of any multi-turn count convert, exactly in every build. */
+static int store_counts(mdyn_jointbus *bus, int j, const int32_t *raw_p, const int32_t *raw_v,
+                        const int32_t *raw_t, uint64_t t)
+{
+    const mdyn_can_joint_units *u = &bus->units[j];
+    const mdyn_joint_state *s = &bus->joint[j];
+    mdyn_real p = s->position;
+    mdyn_real v = s->velocity;
+    mdyn_real tq = s->torque;
+    int rc = MDYN_OK;
+    if (raw_p != NULL) {
+        rc = mdyn_can_joint_position_from_counts(u, *raw_p, &p);
+    }
+    if ((rc == MDYN_OK) && (raw_v != NULL)) {
+        rc = mdyn_can_joint_velocity_from_counts(u, *raw_v, &v);
+    }
+    if ((rc == MDYN_OK) && (raw_t != NULL)) {
+        rc = mdyn_can_joint_torque_from_counts(u, *raw_t, &tq);
+    }
+    return commit_feedback(bus, j, rc, raw_p, raw_v, raw_t, p, v, tq, t);
 }
 
 /* 1 when a sequence frame went out no later than t. */
@@ -505,13 +542,13 @@ static int rx_cia402_pdo(mdyn_jointbus *bus, int j, const mdyn_can_frame *f, uin
     mdyn_cia402_feedback fb = bus->seq[j].fb;
     int rc = mdyn_cia402_decode_tpdo(mapping_of(c), (uint32_t)c->node_id, f, &fb);
     if (rc >= 0) {
-        mdyn_real p = mdyn_real_from_long((long)fb.position);
-        mdyn_real v = mdyn_real_from_long((long)fb.velocity);
-        mdyn_real tq = mdyn_real_from_long((long)fb.torque);
+        const int32_t p = fb.position;
+        const int32_t v = fb.velocity;
+        const int32_t tq = (int32_t)fb.torque;
         const uint32_t have = (uint32_t)fb.have;
-        rc = store_feedback(bus, j, ((have & MDYN_CIA402_HAVE_POSITION) != 0U) ? &p : NULL,
-                            ((have & MDYN_CIA402_HAVE_VELOCITY) != 0U) ? &v : NULL,
-                            ((have & MDYN_CIA402_HAVE_TORQUE) != 0U) ? &tq : NULL, t);
+        rc = store_counts(bus, j, ((have & MDYN_CIA402_HAVE_POSITION) != 0U) ? &p : NULL,
+                          ((have & MDYN_CIA402_HAVE_VELOCITY) != 0U) ? &v : NULL,
+                          ((have & MDYN_CIA402_HAVE_TORQUE) != 0U) ? &tq : NULL, t);
         if (rc == MDYN_OK) {
             bus->seq[j].fb = fb;
             if ((have & MDYN_CIA402_HAVE_STATUSWORD) != 0U) {
@@ -788,9 +825,11 @@ static int rpdo(mdyn_jointbus *bus, int j, uint16_t cw, int16_t torque)
     return rc;
 }
 
-/* Encodes joint j's torque command raw (protocol units, within the joint's
- * limit) into *f; sets *clamped when a protocol range clamped it. */
-static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, mdyn_can_frame *f, int *clamped)
+/* Encodes joint j's torque command (protocol units, within the joint's
+ * limit: raw, or permille for CiA 402) into *f; sets *clamped when a
+ * protocol range clamped it. */
+static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, int16_t permille, mdyn_can_frame *f,
+                         int *clamped)
 {
     const mdyn_can_joint_config *c = &bus->config[j];
     const uint32_t node = (uint32_t)c->node_id;
@@ -812,22 +851,14 @@ static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, mdyn_can_fram
     } else if (is_cia402(c) == 0) {
         rc = MDYN_ERR_CAN_BAD_CONFIG; /* a protocol compiled out */
     } else {
-        int16_t permille = 0;
-        int sat = 0;
-        rc = mdyn_can_round_i16(raw, &permille, &sat);
-        if (sat != 0) {
-            *clamped = 1;
+        mdyn_cia402_command cmd;
+        cmd.controlword = bus->seq[j].controlword;
+        if (bus->joint[j].mode == (uint8_t)MDYN_JOINT_ENABLED) {
+            cmd.controlword = (uint16_t)MDYN_CIA402_CW_ENABLE_OPERATION;
         }
-        if (rc == MDYN_OK) {
-            mdyn_cia402_command cmd;
-            cmd.controlword = bus->seq[j].controlword;
-            if (bus->joint[j].mode == (uint8_t)MDYN_JOINT_ENABLED) {
-                cmd.controlword = (uint16_t)MDYN_CIA402_CW_ENABLE_OPERATION;
-            }
-            cmd.target_torque = permille;
-            cmd.mode = c->cia402_mode;
-            rc = mdyn_cia402_encode_rpdo(mapping_of(c), node, &cmd, f);
-        }
+        cmd.target_torque = permille;
+        cmd.mode = c->cia402_mode;
+        rc = mdyn_cia402_encode_rpdo(mapping_of(c), node, &cmd, f);
     }
     return rc;
 }
@@ -836,14 +867,21 @@ static int encode_torque(mdyn_jointbus *bus, int j, mdyn_real raw, mdyn_can_fram
 static int send_torque(mdyn_jointbus *bus, int j, mdyn_real tau)
 {
     mdyn_real raw = MDYN_REAL_C(0.0);
+    int16_t permille = 0;
     int clamped = 0;
     mdyn_can_frame f;
-    int rc = mdyn_can_joint_torque_command(&bus->config[j], tau, &raw, &clamped);
+    int rc;
+    if (is_cia402(&bus->config[j]) != 0) {
+        /* per mille straight from Nm, rounded once (int16, no real between) */
+        rc = mdyn_can_joint_torque_command_i16(&bus->units[j], tau, &permille, &clamped);
+    } else {
+        rc = mdyn_can_joint_torque_command(&bus->config[j], tau, &raw, &clamped);
+    }
     if (rc == MDYN_ERR_NONFINITE_TAU) {
         ++bus->counters.nonfinite_commands;
     } else {
         if (rc == MDYN_OK) {
-            rc = encode_torque(bus, j, raw, &f, &clamped);
+            rc = encode_torque(bus, j, raw, permille, &f, &clamped);
         }
         if (rc == MDYN_OK) {
             rc = tx(bus, &f);

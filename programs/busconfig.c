@@ -599,15 +599,23 @@ static int finish_joint(parser *ps, int i)
         jc->zero_offset = mdyn_real_from_double(j->zero);
     }
     if ((j->set & (1u << K_ENCODER)) != 0u) {
-        /* increments per motor turn: position and velocity in increments */
-        jc->position_scale = mdyn_real_from_double((6.283185307179586 / j->encoder));
-        jc->velocity_scale = mdyn_real_from_double((6.283185307179586 / j->encoder));
+        /* increments per motor turn: position and velocity in increments,
+         * as whole counts (exact in every build, mdyn_can_joint.h) */
+        if ((j->encoder != floor(j->encoder)) || (j->encoder > 4294967295.0)) {
+            return fail(ps, j->key_line[K_ENCODER], "encoder_counts must be a whole number below 2^32");
+        }
+        jc->position_per_turn = (uint32_t)j->encoder;
+        jc->velocity_per_turn = (uint32_t)j->encoder;
+        jc->position_scale = MDYN_REAL_C(0.0);
+        jc->velocity_scale = MDYN_REAL_C(0.0);
     }
     if ((j->set & (1u << K_PSCALE)) != 0u) {
         jc->position_scale = mdyn_real_from_double(j->pscale);
+        jc->position_per_turn = 0u;
     }
     if ((j->set & (1u << K_VSCALE)) != 0u) {
         jc->velocity_scale = mdyn_real_from_double(j->vscale);
+        jc->velocity_per_turn = 0u;
     }
     if ((j->set & (1u << K_RATED)) != 0u) {
         jc->rated_torque = mdyn_real_from_double(j->rated);

@@ -500,8 +500,8 @@ static inline mdyn_real mdyn_max(mdyn_real a, mdyn_real b) { return mdyn_lt(a, b
  * integer (to_count), ties away from zero; a real result beyond the Q16.16
  * range saturates and counts in mdyn_fixed_overflow_count like every
  * operation. So the error of a converted value is at most half a step plus
- * |result| times the error of k (2^-28 relative for a k of three
- * operations): below 0.6 step for any result within range. Cost: count and
+ * |result| times the error of k (2^-29 for a k of two divisions): 0.51
+ * step at 100 rad, 4.5 steps at the top of the range. Cost: count and
  * apply one 32x32->64 multiply and a 64-bit shift; mul, div (one 64-bit
  * division) and the normalisation loops belong to initialisation. Out of
  * line (src/scalar.c). Floating point: k is a real and every operation is

@@ -16,17 +16,9 @@
 
 static mdyn_busconfig cfg;
 
-/* The CiA 402 joint's encoder. The fixed-point build refuses a scale below
- * 1000 Q16.16 steps (2 pi / 4096 is 101 steps, 0.5 % off:
- * mdyn_can_joint_config_check), so it reads a coarser one there and
- * test_fixed_fine_encoder_refused checks the refusal. */
-#if MDYN_SCALAR_IS_FIXED
-#define ENCODER_COUNTS "256"
-#define ENCODER_COUNTS_D 256.0
-#else
+/* The CiA 402 joint's encoder: whole counts per turn, exact in every
+ * build (fine encoders: test_fine_encoder). */
 #define ENCODER_COUNTS "4096"
-#define ENCODER_COUNTS_D 4096.0
-#endif
 
 static const char good[] = "# a bus\n"
                            "[bus]\n"
@@ -91,7 +83,10 @@ static void test_good(void **state)
     assert_true(mdyn_eq(cfg.joint[1].torque_limit, MDYN_REAL_C(2.0)));
     assert_int_equal(cfg.joint[2].protocol, MDYN_CAN_PROTO_CIA402);
     assert_true(mdyn_eq(cfg.joint[2].rated_torque, MDYN_REAL_C(2.5)));
-    assert_true(mdyn_eq(cfg.joint[2].position_scale, MDYN_REAL_CE(6.283185307179586 / ENCODER_COUNTS_D)));
+    assert_int_equal(cfg.joint[2].position_per_turn, 4096u);
+    assert_int_equal(cfg.joint[2].velocity_per_turn, 4096u);
+    assert_true(mdyn_eq(cfg.joint[2].position_scale, MDYN_REAL_C(0.0)));
+    assert_true(mdyn_eq(cfg.joint[2].velocity_scale, MDYN_REAL_C(0.0)));
     assert_int_equal(mdyn_busconfig_socketcan_options(&cfg, &o, f, 16u), MDYN_OK);
     assert_string_equal(o.ifname, "can0");
     assert_int_equal(o.want_fd, 1);
@@ -167,6 +162,8 @@ static void test_errors(void **state)
     bad(19, "rated_torque = 1", 19u, "cia402 joints only");
     bad(22, "node_id = 128", 22u, "maximum 127");
     bad(24, "cia402_mode = 8", 24u, "not a torque mode");
+    bad(24, "encoder_counts = 4096.5", 24u, "whole number");
+    bad(24, "encoder_counts = 5e9", 24u, "whole number");
     bad(26, "[motor]", 26u, "expected a name");
     bad(27, "p = 12.5 -12.5", 27u, "MIN must be below MAX");
     bad(27, "p = 1", 27u, "two numbers");
@@ -199,24 +196,30 @@ static void test_structure(void **state)
     }
 }
 
-#if MDYN_SCALAR_IS_FIXED
-static void test_fixed_fine_encoder_refused(void **state)
+/* A 24-bit encoder is taken in every build (the fixed-point one refused
+ * anything finer than 411 counts per turn before counts per turn were
+ * exact); a real position_scale replaces the counts for position only. */
+static void test_fine_encoder(void **state)
 {
     static const char conf[] = "[bus]\ninterface = can0\n[joint ankle]\nprotocol = cia402\nnode_id = 4\n"
-                               "rated_torque = 2.5\nencoder_counts = 4096\ntorque_limit = 5\n";
+                               "rated_torque = 2.5\nencoder_counts = 16777216\ntorque_limit = 5\n";
+    static const char scaled[] = "[bus]\ninterface = can0\n[joint ankle]\nprotocol = cia402\nnode_id = 4\n"
+                                 "encoder_counts = 16777216\nposition_scale = 0.05\n";
     mdyn_busconfig_error e;
     (void)state;
-    assert_int_equal(mdyn_busconfig_parse(conf, sizeof(conf) - 1u, "fine.conf", &cfg, &e), MDYN_ERR_CAN_BAD_CONFIG);
-    assert_non_null(strstr(e.message, "ankle"));
+    assert_int_equal(mdyn_busconfig_parse(conf, sizeof(conf) - 1u, "fine.conf", &cfg, &e), MDYN_OK);
+    assert_int_equal(cfg.joint[0].position_per_turn, 16777216u);
+    assert_int_equal(cfg.joint[0].velocity_per_turn, 16777216u);
+    assert_int_equal(mdyn_busconfig_parse(scaled, sizeof(scaled) - 1u, "fine.conf", &cfg, &e), MDYN_OK);
+    assert_int_equal(cfg.joint[0].position_per_turn, 0u);
+    assert_true(mdyn_eq(cfg.joint[0].position_scale, MDYN_REAL_C(0.05)));
+    assert_int_equal(cfg.joint[0].velocity_per_turn, 16777216u);
 }
-#endif
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-#if MDYN_SCALAR_IS_FIXED
-        cmocka_unit_test(test_fixed_fine_encoder_refused),
-#endif
+        cmocka_unit_test(test_fine_encoder),
         cmocka_unit_test(test_good),
         cmocka_unit_test(test_errors),
         cmocka_unit_test(test_structure),

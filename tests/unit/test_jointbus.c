@@ -41,29 +41,13 @@ static void expect_near(double got, double want, double tol, const char *what)
 }
 
 /* Encoder increments per turn of the CiA 402 joints of these tests: the
- * default (65536), or 256 in the fixed-point build (see joint()). */
-#if MDYN_SCALAR_IS_FIXED
-#define CIA_COUNTS_PER_TURN 256.0
-/* The scale 2 pi / 256 is held as 1608 steps, 3.2e-4 relative. */
-#define CIA_REL_TOL 5e-4
-#else
+ * default, a 16-bit encoder, in every build (exact counts per turn). */
 #define CIA_COUNTS_PER_TURN 65536.0
-#define CIA_REL_TOL 0.0
-#endif
 
 static mdyn_can_joint_config joint(uint32_t proto, uint32_t node)
 {
     mdyn_can_joint_config c;
     assert_int_equal(mdyn_can_joint_config_default(&c, proto, node), MDYN_OK);
-#if MDYN_SCALAR_IS_FIXED
-    /* The fixed-point build refuses the default 16-bit encoder scale (6
-     * Q16.16 steps, mdyn_can_joint_config_check); these joints use 8 bits
-     * per turn, which it holds to 0.01 %. */
-    if (proto == MDYN_CAN_PROTO_CIA402) {
-        c.position_scale = MDYN_REAL_CE(2.0 * PI / CIA_COUNTS_PER_TURN);
-        c.velocity_scale = MDYN_REAL_CE(2.0 * PI / CIA_COUNTS_PER_TURN);
-    }
-#endif
     return c;
 }
 
@@ -178,7 +162,7 @@ static void test_conversions_cia402(void **state)
     expect_near(TD(x), 1, TOL, "per mille to Nm");
     /* 65536 increments per turn by default: 16384 increments = pi/2. */
     assert_int_equal(mdyn_can_joint_position_to_si(&c, MDYN_REAL_CE(CIA_COUNTS_PER_TURN / 4.0), &x), MDYN_OK);
-    expect_near(TD(x), PI / 2, TOL + (CIA_REL_TOL * PI / 2), "increments");
+    expect_near(TD(x), PI / 2, TOL, "increments");
 }
 
 static void test_config_checks(void **state)
@@ -201,6 +185,17 @@ static void test_config_checks(void **state)
     BAD(MDYN_CAN_PROTO_MIT, 1, c.gear_ratio = tu_nan());
     BAD(MDYN_CAN_PROTO_MIT, 1, c.position_scale = MDYN_REAL_C(-1.0));
     BAD(MDYN_CAN_PROTO_MIT, 1, c.velocity_scale = MDYN_REAL_C(0.0));
+    /* exactly one of scale and counts per turn */
+    BAD(MDYN_CAN_PROTO_MIT, 1, c.position_per_turn = 4096U);
+    BAD(MDYN_CAN_PROTO_ODRIVE, 1, c.velocity_per_turn = 1U);
+    BAD(MDYN_CAN_PROTO_CIA402, 1, c.position_per_turn = 0U);
+    BAD(MDYN_CAN_PROTO_CIA402, 1, c.velocity_per_turn = 0U);
+    BAD(MDYN_CAN_PROTO_CIA402, 1, c.position_scale = MDYN_REAL_C(1.0));
+    BAD(MDYN_CAN_PROTO_CIA402, 1, c.velocity_scale = MDYN_REAL_C(0.5));
+#if MDYN_SCALAR_IS_FIXED
+    /* a real scale below 1000 Q16.16 steps is still refused */
+    BAD(MDYN_CAN_PROTO_CIA402, 1, (c.position_per_turn = 0U, c.position_scale = MDYN_REAL_C(0.01)));
+#endif
     BAD(MDYN_CAN_PROTO_MIT, 1, c.torque_limit = MDYN_REAL_C(0.0));
     BAD(MDYN_CAN_PROTO_MIT, 1, c.zero_offset = tu_inf());
     BAD(MDYN_CAN_PROTO_MIT, 1, c.stale_after_us = 0);
@@ -559,30 +554,8 @@ static void test_cia402_heartbeat(void **state)
     test_transport_init(&tt);
     assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
     f = tc_frame(0x183, 6, t1);
-#if MDYN_SCALAR_IS_FIXED
-    /* The known limitation of the Q16.16 build: a count is converted with
-     * mdyn_real_from_long, which saturates beyond +-32767, so the whole
-     * TPDO is refused as a bad value: neither the position nor the
-     * statusword is stored. +-32767 increments pass, +-32768 do not. */
-    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), MDYN_ERR_CAN_BAD_VALUE);
-    assert_int_equal(bus.counters.bad_value, 1);
-    assert_int_equal(bus.joint[0].feedback_count, 0);
-    assert_int_equal(bus.joint[0].have & (MDYN_JOINT_HAVE_POSITION | MDYN_JOINT_HAVE_STATUS), 0);
-    f.data[2] = 0x00; /* -32768 = 0xFFFF8000 */
-    f.data[3] = 0x80;
-    f.data[4] = 0xFF;
-    f.data[5] = 0xFF;
-    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), MDYN_ERR_CAN_BAD_VALUE);
-    f.data[2] = 0x01; /* -32767 = 0xFFFF8001 */
-    assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
-    assert_int_equal(bus.joint[0].feedback_count, 1);
-    assert_int_equal(bus.joint[0].have & MDYN_JOINT_HAVE_POSITION, MDYN_JOINT_HAVE_POSITION);
-    f.data[2] = 0x39; /* 12345 = 0x3039 */
-    f.data[3] = 0x30;
-    f.data[4] = 0x00;
-    f.data[5] = 0x00;
-    q_want = 12345.0 * 2 * PI / CIA_COUNTS_PER_TURN;
-#endif
+    /* 123456 increments (beyond the +-32767 a Q16.16 real holds as a
+     * count) convert in every build: the bus converts the int32 itself. */
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1000), 0);
     q = TD(bus.joint[0].position); /* checked last: the heartbeat does not depend on it */
     assert_int_equal(bus.joint[0].drive_state, MDYN_CIA402_STATE_OPERATION_ENABLED);
@@ -600,7 +573,7 @@ static void test_cia402_heartbeat(void **state)
     assert_int_equal(mdyn_jointbus_handle_frame(&bus, &f, 1), 0);
     assert_int_equal(bus.joint[0].emcy_code, 0x2310);
     assert_int_equal(bus.counters.emcy, 1);
-    expect_near(q, q_want, 1e-9 * 123456 + TOL + (CIA_REL_TOL * fabs(q_want)), "q");
+    expect_near(q, q_want, 1e-9 * 123456 + TOL, "q");
 }
 
 /* --------------------------------------------------------- commands -- */

@@ -235,20 +235,16 @@ static void sim_step(sim *m, uint32_t timeout_us)
 
 /* ---- the configuration of the bus under test ---------------------------- */
 
-/* The CiA 402 joint's encoder and the read-back tolerances. The fixed-point
- * build refuses 2 pi / 4096 rad per increment (101 Q16.16 steps, 0.5 %
- * off: mdyn_can_joint_config_check) and reads 256 increments per turn, held
- * to 3.2e-4 relative; its positions are rounded to 1.5e-5. */
+/* The CiA 402 joint's encoder (the CiA 402 default, a 16-bit encoder, in
+ * every build: counts per turn are exact) and the read-back tolerances;
+ * fixed-point positions are rounded to 1.5e-5 (the MIT and ODrive joints
+ * carry that through their real-valued decoders). */
+#define VCAN_COUNTS "65536"
+#define VCAN_COUNTS_D 65536.0
 #if MDYN_SCALAR_IS_FIXED
-#define VCAN_COUNTS "256"
-#define VCAN_COUNTS_D 256.0
 #define VCAN_TOL 5e-5
-#define VCAN_REL_CIA 5e-4
 #else
-#define VCAN_COUNTS "4096"
-#define VCAN_COUNTS_D 4096.0
 #define VCAN_TOL 1e-5
-#define VCAN_REL_CIA 0.0
 #endif
 
 static const char bus_text[] =
@@ -407,8 +403,8 @@ static void test_enable_and_exchange(void **state)
     assert_true(fabs(TD(qd[1]) + 1.0) < 0.02);   /* -(2.0) / 2, 12-bit quantum 0.015 */
     assert_true(fabs(TD(q[2]) - (0.25 * 2.0 * M_PI)) < VCAN_TOL);
     assert_true(fabs(TD(qd[2]) + (0.5 * 2.0 * M_PI)) < VCAN_TOL);
-    assert_true(fabs(TD(q[3]) - (M_PI / 2.0)) < 1e-5 + (VCAN_REL_CIA * M_PI / 2.0));
-    assert_true(fabs(TD(qd[3]) - (2.0 * M_PI)) < 1e-4 + (VCAN_REL_CIA * 2.0 * M_PI));
+    assert_true(fabs(TD(q[3]) - (M_PI / 2.0)) < 1e-5);
+    assert_true(fabs(TD(qd[3]) - (2.0 * M_PI)) < 1e-4);
     assert_int_equal(mdyn_jointbus_stale_mask(&bus, mdyn_socketcan_now_us()), 0u);
     assert_int_equal(bus.counters.bad_length + bus.counters.bad_value + bus.counters.bad_flags, 0u);
 }

@@ -151,12 +151,17 @@ typedef struct mdyn_jointbus {
     mdyn_joint_state joint[MDYN_JOINTBUS_MAX_JOINTS];
     mdyn_jointbus_counters counters;
     mdyn_jointbus_seq seq[MDYN_JOINTBUS_MAX_JOINTS]; /* internal */
+    /* internal: each joint's integer-unit factors (mdyn_can_joint_units_init),
+     * used for CiA 402 counts and per mille */
+    mdyn_can_joint_units units[MDYN_JOINTBUS_MAX_JOINTS];
 } mdyn_jointbus;
 
 /*
  * Initialises *bus for joints[0..n-1] over transport (NULL allowed: only
  * handle_frame and the read functions work then). Checks each joint
- * (mdyn_can_joint_config_check) and the IDs: no two joints receive on an
+ * (mdyn_can_joint_config_check) and computes its integer-unit factors
+ * (mdyn_can_joint_units_init: CiA 402 positions, velocities and torques
+ * convert through them, exactly, any int32 count) and checks the IDs: no two joints receive on an
  * ID they could not tell apart (MIT joints of one layout may share a reply
  * ID when their motor IDs differ in the byte / nibble the layout carries),
  * no ID is both sent and received, no two joints are commanded on one ID
