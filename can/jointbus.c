@@ -185,9 +185,15 @@ int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, 
     }
     *bus = zero;
     for (i = 0; (i < n) && (rc == MDYN_OK); ++i) {
+#if MDYN_CAN_WITH_CIA402
         /* checks the joint; its integer-unit factors, once, for the feedback
          * and commands of CiA 402 */
         rc = mdyn_can_joint_units_init(&joints[i], &bus->units[i]);
+#else
+        /* no CiA 402: nothing converts integer counts (units stay zero, and
+         * MIT-only firmware links none of the factor arithmetic) */
+        rc = mdyn_can_joint_config_check(&joints[i]);
+#endif
     }
     if ((rc == MDYN_OK) && (check_ids(joints, n) == 0)) {
         rc = MDYN_ERR_CAN_BAD_CONFIG;

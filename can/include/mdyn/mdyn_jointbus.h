@@ -152,7 +152,8 @@ typedef struct mdyn_jointbus {
     mdyn_jointbus_counters counters;
     mdyn_jointbus_seq seq[MDYN_JOINTBUS_MAX_JOINTS]; /* internal */
     /* internal: each joint's integer-unit factors (mdyn_can_joint_units_init),
-     * used for CiA 402 counts and per mille */
+     * used for CiA 402 counts and per mille; zero, and unused, when CiA 402
+     * is compiled out (MDYN_CAN_WITH_CIA402 0; the layout stays the same) */
     mdyn_can_joint_units units[MDYN_JOINTBUS_MAX_JOINTS];
 } mdyn_jointbus;
 
