@@ -491,6 +491,31 @@ static void test_bus_counts(void **state)
         assert_int_equal(bus.joint[0].have & MDYN_JOINT_HAVE_POSITION, 0);
     }
 #endif
+    {
+        /* A command whose per mille does not fit an int32 (1 Nm at a rated
+         * torque of 1e-4 Nm behind a 1e-4 gear: 1e11 per mille) is refused
+         * with MDYN_ERR_NONFINITE_RESULT and nothing is sent; a finite one
+         * beyond int16 goes out clamped and counted. */
+        const mdyn_real one_nm = MDYN_REAL_C(1.0);
+        c = cia(16u, 1.0, 1, 0.0);
+        c.rated_torque = MDYN_REAL_C(0.0001);
+        c.gear_ratio = MDYN_REAL_C(0.0001);
+        c.torque_limit = MDYN_REAL_C(100.0);
+        test_transport_init(&tt);
+        assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
+        assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, one_nm), MDYN_ERR_NONFINITE_RESULT);
+        assert_int_equal(tt.n_sent, 0);
+        c.gear_ratio = MDYN_REAL_C(1.0);
+        assert_int_equal(mdyn_jointbus_init(&bus, &c, 1, &tt.iface), MDYN_OK);
+        assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, one_nm), MDYN_OK); /* 1e7 per mille */
+        assert_int_equal(tt.n_sent, 1);
+        assert_int_equal(test_transport_sent(&tt, 0)->data[2], 0xFF); /* 32767 */
+        assert_int_equal(test_transport_sent(&tt, 0)->data[3], 0x7F);
+        assert_int_equal(bus.counters.clamped_commands, 1);
+        assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, tu_nan()), MDYN_ERR_NONFINITE_TAU);
+        assert_int_equal(tt.n_sent, 1);
+        assert_int_equal(bus.counters.nonfinite_commands, 1);
+    }
 }
 
 int main(void)
