@@ -19,7 +19,7 @@ static mdyn_real real_from(const uint8_t *b)
 {
     double x;
     memcpy(&x, b, sizeof x);
-    return (mdyn_real)x;
+    return mdyn_real_from_double(x); /* NaN and out of range: non-finite in every build */
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -46,8 +46,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             FZ_CHECK(g.len == 8);
             if (mdyn_mit_special_kind(&g) == 0) {
                 FZ_CHECK(mdyn_mit_decode_command(r, &g, &d) == MDYN_OK);
-                FZ_CHECK((d.p >= r->p_min) && (d.p <= r->p_max) && isfinite(d.p));
-                FZ_CHECK((d.t >= r->t_min) && (d.t <= r->t_max) && isfinite(d.t));
+                FZ_CHECK(mdyn_ge(d.p, r->p_min) && mdyn_le(d.p, r->p_max) && mdyn_isfinite(d.p));
+                FZ_CHECK(mdyn_ge(d.t, r->t_min) && mdyn_le(d.t, r->t_max) && mdyn_isfinite(d.t));
             }
         } else {
             FZ_CHECK(rc == MDYN_ERR_NONFINITE_ARG);
@@ -64,7 +64,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             if (mdyn_mit_decode_reply(r, layout, &f, &rep) == MDYN_OK) {
                 mdyn_can_frame g;
                 mdyn_mit_reply back;
-                FZ_CHECK(isfinite(rep.p) && isfinite(rep.v) && isfinite(rep.t));
+                FZ_CHECK(mdyn_isfinite(rep.p) && mdyn_isfinite(rep.v) && mdyn_isfinite(rep.t));
                 FZ_CHECK(mdyn_mit_encode_reply(r, layout, f.id, &rep, &g) == MDYN_OK);
                 FZ_CHECK(mdyn_mit_decode_reply(r, layout, &g, &back) == MDYN_OK);
                 FZ_CHECK(back.motor_id == rep.motor_id);

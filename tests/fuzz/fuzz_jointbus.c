@@ -57,7 +57,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     (void)mdyn_can_joint_config_default(&cfg[4], MDYN_CAN_PROTO_CIA402, 3);
     cfg[0].reply_id = 0x7E0;
     cfg[1].reply_id = 0x7E0;
-    cfg[0].gear_ratio = 9;
+    cfg[0].gear_ratio = MDYN_REAL_C(9.0);
     cfg[0].direction = -1;
     FZ_CHECK(mdyn_jointbus_init(&bus, cfg, 5, &tr) == MDYN_OK);
     sent = 0;
@@ -73,7 +73,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         } else if ((op & 3u) == 3u) {
             mdyn_real tau[5];
             for (j = 0; j < 5; ++j) {
-                tau[j] = (mdyn_real)((int)f.data[j] - 128) * (mdyn_real)0.5;
+                tau[j] = mdyn_mul(mdyn_real_from_long((long)f.data[j] - 128), MDYN_REAL_C(0.5));
             }
             (void)mdyn_jointbus_send_torques(&bus, tau);
         }
@@ -86,8 +86,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
                  bus.counters.error_frames ==
              handled);
     for (j = 0; j < 5; ++j) {
-        FZ_CHECK(isfinite(bus.joint[j].position) && isfinite(bus.joint[j].velocity) &&
-                 isfinite(bus.joint[j].torque));
+        FZ_CHECK(mdyn_isfinite(bus.joint[j].position) && mdyn_isfinite(bus.joint[j].velocity) &&
+                 mdyn_isfinite(bus.joint[j].torque));
         FZ_CHECK(bus.joint[j].mode <= MDYN_JOINT_FAULT);
     }
     return 0;
