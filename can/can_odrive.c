@@ -139,7 +139,6 @@ int mdyn_can_put_f32le(mdyn_real x, uint8_t bytes[4])
     int32_t raw;
     uint32_t a;
     uint32_t bits = 0U;
-    int32_t e = 0;
     if (bytes == NULL) {
         return MDYN_ERR_NULL;
     }
@@ -176,8 +175,8 @@ int mdyn_can_put_f32le(mdyn_real x, uint8_t bytes[4])
         } else {
             m = a << (uint32_t)(23 - p);
         }
-        e = p - 16; /* value = m * 2^(p - 23) * 2^-16 */
-        bits |= ((uint32_t)(e + 127) << 23U) | (m & 0x7FFFFFU);
+        /* value = m * 2^(p - 23) * 2^-16: exponent p - 16, biased by 127 */
+        bits |= ((uint32_t)(p + 111) << 23U) | (m & 0x7FFFFFU);
     }
     can_put_u32le(bytes, bits);
     return MDYN_OK;
@@ -215,7 +214,8 @@ int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
         v = (int64_t)(mant << (uint32_t)n);
     } else if (n > -40) {
         const uint32_t sh = (uint32_t)(-n);
-        v = (int64_t)((mant + ((uint64_t)1 << (sh - 1U))) >> sh);
+        const uint64_t half = (uint64_t)1 << (sh - 1U);
+        v = (int64_t)((mant + half) >> sh);
     } else {
         v = 0;
     }
