@@ -174,13 +174,14 @@ static void actuator_torques(mdyn_simarm *sim)
  * f = R^T F in the joint frame, moment point x f about its origin. */
 static int push_wrench(mdyn_simarm *sim, mdyn_real fext[6 * MDYN_MAX_DOF])
 {
+    mdyn_data kin;
     mdyn_real R[9];
     mdyn_real p[3];
     mdyn_real f[3];
     const mdyn_real *c = sim->push_point;
     const int k = 6 * sim->push_link;
     int i;
-    const int rc = mdyn_fk(sim->model, &sim->kin, sim->q, sim->push_link, R, p);
+    const int rc = mdyn_fk(sim->model, &kin, sim->q, sim->push_link, R, p);
     if (rc != MDYN_OK) {
         return rc;
     }

@@ -25,6 +25,7 @@
 #define mdyn_options_parse_payload MDYN_PROGRAMS_API(mdyn_options_parse_payload)
 #define mdyn_options_load_model MDYN_PROGRAMS_API(mdyn_options_load_model)
 #define mdyn_options_list_robots MDYN_PROGRAMS_API(mdyn_options_list_robots)
+#define mdyn_options_realtime MDYN_PROGRAMS_API(mdyn_options_realtime)
 
 /* What an option takes. */
 typedef enum mdyn_option_kind {

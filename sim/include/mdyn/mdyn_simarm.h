@@ -90,7 +90,6 @@ typedef struct mdyn_simarm {
     int push_link;
     mdyn_real push_force[3];
     mdyn_real push_point[3];
-    mdyn_data kin; /* scratch of the push's link pose */
     mdyn_simarm_stats stats;
 } mdyn_simarm;
 
@@ -147,7 +146,9 @@ int mdyn_simarm_set_silent(mdyn_simarm *sim, int j, int silent);
  * frame, from the link's pose at that step), so the push follows the link as
  * it moves. link -1 removes it (force and point may then be NULL).
  * MDYN_OK; MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX; MDYN_ERR_NONFINITE_ARG. O(1);
- * each step with a push costs one mdyn_fk more, O(depth of link).
+ * each step with a push costs one mdyn_fk more, O(depth of link), with its
+ * workspace (an mdyn_data) on the stack, so that an arm that is never pushed
+ * (a firmware image's) pays no RAM for it.
  */
 int mdyn_simarm_set_external_force(mdyn_simarm *sim, int link, const mdyn_real force[3], const mdyn_real point[3]);
 
