@@ -161,7 +161,7 @@ int mdyn_can_put_f32le(mdyn_real x, uint8_t bytes[4])
             --p;
         }
         if (p > 23) {
-            const uint32_t sh = (uint32_t)(p - 23);
+            const uint32_t sh = (uint32_t)p - 23U;
             const uint32_t rem = a & ((1U << sh) - 1U);
             const uint32_t halfway = 1U << (sh - 1U);
             m = a >> sh;
@@ -173,10 +173,10 @@ int mdyn_can_put_f32le(mdyn_real x, uint8_t bytes[4])
                 }
             }
         } else {
-            m = a << (uint32_t)(23 - p);
+            m = a << (23U - (uint32_t)p); /* 0 <= p <= 23 here */
         }
         /* value = m * 2^(p - 23) * 2^-16: exponent p - 16, biased by 127 */
-        bits |= ((uint32_t)(p + 111) << 23U) | (m & 0x7FFFFFU);
+        bits |= (((uint32_t)p + 111U) << 23U) | (m & 0x7FFFFFU);
     }
     can_put_u32le(bytes, bits);
     return MDYN_OK;
@@ -194,7 +194,7 @@ int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
     }
     u = can_get_u32le(bytes);
     ex = (u >> 23U) & 0xFFU;
-    mant = (uint64_t)(u & 0x7FFFFFU);
+    mant = (uint64_t)u & 0x7FFFFFU;
     if (ex == 0xFFU) {
         return MDYN_ERR_CAN_BAD_VALUE;
     }
@@ -211,11 +211,15 @@ int mdyn_can_get_f32le(const uint8_t bytes[4], mdyn_real *x)
         return MDYN_ERR_CAN_BAD_VALUE;
     }
     if (n >= 0) {
-        v = (int64_t)(mant << (uint32_t)n);
+        const uint64_t shifted = mant << (uint32_t)n;
+        v = (int64_t)shifted;
     } else if (n > -40) {
-        const uint32_t sh = (uint32_t)(-n);
-        const uint64_t half = (uint64_t)1 << (sh - 1U);
-        v = (int64_t)((mant + half) >> sh);
+        const int32_t right = -n;
+        const uint32_t sh = (uint32_t)right;
+        const uint32_t sh1 = sh - 1U;
+        const uint64_t half = (uint64_t)1U << sh1;
+        const uint64_t rounded = (mant + half) >> sh;
+        v = (int64_t)rounded;
     } else {
         v = 0;
     }
