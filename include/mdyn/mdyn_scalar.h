@@ -271,7 +271,14 @@ MDYN_FX_INLINE mdyn_real mdyn_add(mdyn_real a, mdyn_real b) { return mdyni_fx_sa
 MDYN_FX_INLINE mdyn_real mdyn_sub(mdyn_real a, mdyn_real b) { return mdyni_fx_sat64((int64_t)MDYNI_FX_RAW(a) - (int64_t)MDYNI_FX_RAW(b)); }
 #endif
 MDYN_FX_INLINE mdyn_real mdyn_mul(mdyn_real a, mdyn_real b) { return mdyni_fx_narrow16(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b))); }
-MDYN_FX_INLINE mdyn_real mdyn_neg(mdyn_real a) { return mdyni_fx_sat64(-(int64_t)MDYNI_FX_RAW(a)); }
+/* -a overflows only for the lower rail (one compare, not an int64 negation). */
+MDYN_FX_INLINE mdyn_real mdyn_neg(mdyn_real a)
+{
+    if (MDYNI_FX_RAW(a) == INT32_MIN) {
+        return mdyn_fixed_saturate(0);
+    }
+    return MDYNI_FX_MK(-MDYNI_FX_RAW(a));
+}
 /* acc +- a b with one rounding: |acc 2^16| + |a b| < 2^47 + 2^62. */
 MDYN_FX_INLINE mdyn_real mdyn_madd(mdyn_real acc, mdyn_real a, mdyn_real b)
 {
