@@ -11,17 +11,99 @@
  * The joint rotations E_i are never formed: a vector is rotated by the
  * constant placement R0 and then by the joint angle, in one coordinate plane
  * for a coordinate axis (4 multiplications, the common case) or by
- * Rodrigues' formula for a general one.
+ * Rodrigues' formula for a general one. A placement that is a signed
+ * permutation (DH alpha or URDF rpy angles in multiples of pi/2 once
+ * rounded to the type: every bundled arm in the fixed-point build) is
+ * applied as one, without multiplications; that is exact, so the result
+ * has the same bits either way. The multiplications saved matter most on
+ * a core without a 32x32->64 multiply (Cortex-M0: about 40 instructions per
+ * fixed-point product).
  */
 #include "mdyn_internal.h"
 
+/* A placement R0 that is a signed permutation: row i has its entry +-1 in
+ * column col[i] (neg[i] = 1 for -1) and zeros elsewhere, no two rows in
+ * one column. is_perm = 0 when R0 is not one. */
+typedef struct placement {
+    uint8_t col[3];
+    uint8_t neg[3];
+    uint8_t is_perm;
+} placement;
+
+/* Exact comparisons (a rounded 6e-17 is not zero). Written out: on a
+ * Cortex-M3 the test must cost less than the 18 products it saves. */
+static void perm_of(const mdyn_real R[9], placement *pl)
+{
+    unsigned used = 0U;
+    int i;
+    pl->is_perm = 0U;
+    for (i = 0; i < 3; ++i) {
+        const mdyn_real *row = &R[3 * i];
+        unsigned j;
+        _Bool ok;
+        if (!mdyn_eq(row[0], ZERO)) {
+            j = 0U;
+            ok = mdyn_eq(row[1], ZERO) && mdyn_eq(row[2], ZERO);
+        } else if (!mdyn_eq(row[1], ZERO)) {
+            j = 1U;
+            ok = mdyn_eq(row[2], ZERO);
+        } else {
+            j = 2U;
+            ok = !mdyn_eq(row[2], ZERO);
+        }
+        if (!ok || ((used & (1U << j)) != 0U)) {
+            return;
+        }
+        if (mdyn_eq(row[j], ONE)) {
+            pl->neg[i] = 0U;
+        } else if (mdyn_eq(row[j], MDYN_REAL_C(-1.0))) {
+            pl->neg[i] = 1U;
+        } else {
+            return;
+        }
+        used |= 1U << j;
+        pl->col[i] = (uint8_t)j;
+    }
+    pl->is_perm = 1U;
+}
+
+/* +-x: the sign of row i of a permutation placement. */
+static inline mdyn_real perm_sign(const placement *pl, int i, mdyn_real x)
+{
+    return (pl->neg[i] != 0U) ? mdyn_neg(x) : x;
+}
+
+/* t = R0^T x, by the permutation if R0 is one. */
+static inline void place_t(const mdyn_real R[9], const placement *pl, const mdyn_real x[3], mdyn_real t[3])
+{
+    if (pl->is_perm != 0U) {
+        t[pl->col[0]] = perm_sign(pl, 0, x[0]);
+        t[pl->col[1]] = perm_sign(pl, 1, x[1]);
+        t[pl->col[2]] = perm_sign(pl, 2, x[2]);
+    } else {
+        m3t_mul_v3(R, x, t);
+    }
+}
+
+/* x = R0 t, by the permutation if R0 is one. */
+static inline void place(const mdyn_real R[9], const placement *pl, const mdyn_real t[3], mdyn_real x[3])
+{
+    if (pl->is_perm != 0U) {
+        x[0] = perm_sign(pl, 0, t[pl->col[0]]);
+        x[1] = perm_sign(pl, 1, t[pl->col[1]]);
+        x[2] = perm_sign(pl, 2, t[pl->col[2]]);
+    } else {
+        m3_mul_v3(R, t, x);
+    }
+}
+
 /* y = E x = Rot(axis, q)^T R0^T x, with (s, c) of the joint angle (the
  * sign of a negative coordinate axis folded into s). Prismatic: E = R0^T. */
-static inline void to_child(const mdyn_joint *jt, mdyn_real s, mdyn_real c, const mdyn_real x[3],
-                            mdyn_real y[3])
+static inline void to_child(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
+                            const mdyn_real x[3], mdyn_real y[3])
 {
     mdyn_real t[3];
-    m3t_mul_v3(jt->rot, x, t);
+    place_t(jt->rot, pl, x, t);
     if (jt->type == MDYN_JOINT_PRISMATIC) {
         v3_copy(t, y);
     } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
@@ -45,8 +127,8 @@ static inline void to_child(const mdyn_joint *jt, mdyn_real s, mdyn_real c, cons
 }
 
 /* x = E^T y = R0 Rot(axis, q) y */
-static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, const mdyn_real y[3],
-                             mdyn_real x[3])
+static inline void to_parent(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
+                             const mdyn_real y[3], mdyn_real x[3])
 {
     mdyn_real t[3];
     if (jt->type == MDYN_JOINT_PRISMATIC) {
@@ -69,13 +151,39 @@ static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, con
         t[1] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[1]), s, uy[1]), w, u[1]);
         t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
     }
-    m3_mul_v3(jt->rot, t, x);
+    place(jt->rot, pl, t, x);
+}
+
+/* The torque (force) of joint jt from its subtree's mass and moment mh =
+ * (M, H) and the link-frame gravity acceleration a: e . (H x a) about a
+ * revolute axis e, M (e . a) along a prismatic one. */
+static mdyn_real joint_torque(const mdyn_joint *jt, const mdyn_real mh[4], const mdyn_real a[3])
+{
+    mdyn_real t;
+    if ((jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
+        /* +-e_k . (H x a): one component of the cross product, the same
+         * expression as v3_cross's (the sign by swapping the terms). */
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const mdyn_real *h = &mh[1];
+        const int ka = plane[1];
+        const int kb = plane[2];
+        t = (jt->axis_code < MDYN_AXIS_NEG_X) ? mdyn_dot2n(h[ka], a[kb], h[kb], a[ka])
+                                               : mdyn_dot2n(h[kb], a[ka], h[ka], a[kb]);
+    } else if (jt->type == MDYN_JOINT_REVOLUTE) {
+        mdyn_real c[3];
+        v3_cross(&mh[1], a, c);
+        t = v3_dot(jt->axis, c);
+    } else {
+        t = mdyn_mul(mh[0], v3_dot(jt->axis, a));
+    }
+    return t;
 }
 
 int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, mdyn_real *tau)
 {
     const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
+    placement perm[MDYN_MAX_DOF];
     int n;
     int i;
     if (rc != MDYN_OK) {
@@ -110,7 +218,8 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
                 sc[0] = mdyn_neg(sc[0]);
             }
         }
-        to_child(jt, sc[0], sc[1], a_parent, a);
+        perm_of(jt->rot, &perm[i]);
+        to_child(jt, &perm[i], sc[0], sc[1], a_parent, a);
         mh[0] = jt->body.mass;
         v3_copy(jt->body.h, &mh[1]);
     }
@@ -119,24 +228,18 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
         const mdyn_joint *jt = &model->joint[i];
         const mdyn_real *mh = data->f[i];
         const mdyn_real *a = data->a[i];
-        if (jt->type == MDYN_JOINT_REVOLUTE) {
-            mdyn_real t[3];
-            v3_cross(&mh[1], a, t);
-            tau[i] = v3_dot(jt->axis, t);
-        } else {
-            tau[i] = mdyn_mul(mh[0], v3_dot(jt->axis, a));
-        }
+        tau[i] = joint_torque(jt, mh, a);
         if (jt->parent >= 0) {
             mdyn_real *acc = data->f[jt->parent];
             mdyn_real h[3];
             mdyn_real r[3];
-            to_parent(jt, data->v[i][0], data->v[i][1], &mh[1], h);
+            to_parent(jt, &perm[i], data->v[i][0], data->v[i][1], &mh[1], h);
             if (jt->type == MDYN_JOINT_REVOLUTE) {
                 v3_copy(jt->pos, r);
             } else {
                 /* r = p0 + q R0 axis */
                 mdyn_real d[3];
-                m3_mul_v3(jt->rot, jt->axis, d);
+                place(jt->rot, &perm[i], jt->axis, d);
                 v3_axpy(jt->pos, q[i], d, r);
             }
             acc[0] = mdyn_add(acc[0], mh[0]);

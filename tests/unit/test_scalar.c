@@ -395,7 +395,6 @@ static void test_fixed_algorithm_saturates(void **state)
     };
     static const mdyn_real zero3[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0)};
     static const mdyn_real z_axis[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(0.0), MDYN_REAL_C(1.0)};
-    static const mdyn_real com[3] = {MDYN_REAL_C(0.0), MDYN_REAL_C(1.0), MDYN_REAL_C(0.0)};
     static const mdyn_real inertia[6] = {
         MDYN_REAL_C(0.1), MDYN_REAL_C(0.0), MDYN_REAL_C(0.0),
         MDYN_REAL_C(0.1), MDYN_REAL_C(0.0), MDYN_REAL_C(0.1),
@@ -415,24 +414,30 @@ static void test_fixed_algorithm_saturates(void **state)
     assert_int_equal(mdyn_model_set_gravity(&m, g), MDYN_OK);
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_ERR_NONFINITE_RESULT);
     for (j = 0; j < m.n; ++j) assert_true(mdyn_eq(tau[j], MDYN_REAL_C(0.0)));
-    /* One joint about z, gravity along z: the torque is exactly 0, but the
-     * moment h x g = (2 kg m)(20000 m/s^2) = 40000 N m about x on the way
-     * saturates. A float build returns 0 (tests above); fixed point must
-     * not pass the 0 off as a result. */
+    /* One joint about z with its centre of mass on the axis: the torque is
+     * exactly 0 for any horizontal gravity, but at q = pi/4 the link-frame
+     * gravity of g = (24000, 24000, 0) m/s^2 is 33941 m/s^2 along x, beyond
+     * the range, on the way. A float build returns 0; fixed point must not
+     * pass the 0 off as a result. */
     mdyn_model_init(&m);
-    g[2] = MDYN_REAL_C(-20000.0);
+    g[0] = MDYN_REAL_C(24000.0);
+    g[1] = MDYN_REAL_C(24000.0);
+    g[2] = MDYN_REAL_C(0.0);
     assert_int_equal(mdyn_model_set_gravity(&m, g), MDYN_OK);
     assert_int_equal(mdyn_model_add_joint(&m, -1, MDYN_JOINT_REVOLUTE, eye, zero3, z_axis), 0);
-    assert_int_equal(mdyn_model_set_link_inertia(&m, 0, MDYN_REAL_C(2.0), com, inertia), MDYN_OK);
+    assert_int_equal(mdyn_model_set_link_inertia(&m, 0, MDYN_REAL_C(2.0), z_axis, inertia), MDYN_OK);
     assert_int_equal(mdyn_model_check(&m), MDYN_OK);
+    q[0] = MDYN_REAL_C(0.78539816339744831);
     tau[0] = MDYN_REAL_C(1.0);
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_ERR_NONFINITE_RESULT);
     assert_true(mdyn_eq(tau[0], MDYN_REAL_C(0.0)));
     /* The same arm under 9.81 m/s^2: no saturation, torque 0. */
-    g[2] = MDYN_REAL_C(-9.81);
+    g[0] = MDYN_REAL_C(9.81);
+    g[1] = MDYN_REAL_C(0.0);
     assert_int_equal(mdyn_model_set_gravity(&m, g), MDYN_OK);
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_OK);
     assert_true(mdyn_eq(tau[0], MDYN_REAL_C(0.0)));
+    q[0] = MDYN_REAL_C(0.0);
     /* A rail as a joint angle is refused as an input. */
     q[0] = tu_inf();
     assert_int_equal(mdyn_gravity(&m, &d, q, tau), MDYN_ERR_NONFINITE_Q);
