@@ -20,13 +20,23 @@ int64_t mdyn_fixed_mul64(int32_t a, int32_t b)
 {
     /* a = ah 2^16 + al with al unsigned; the half products fit 32 bits
      * (|ah bl| <= 2^15 (2^16 - 1) < 2^31). The shifts of negative values
-     * are arithmetic in GCC and clang, the compilers of this path. */
+     * are arithmetic in GCC and clang, the compilers of this path. The two
+     * middle products are added to the low word one at a time, in 32-bit
+     * words with the carries made explicit: GCC's int64 form of the same sum
+     * took 36 instructions, this one 28 (ARMv6-M, -Os). */
     const int32_t ah = a >> 16;
     const int32_t bh = b >> 16;
     const uint32_t al = (uint32_t)a & 0xFFFFU;
     const uint32_t bl = (uint32_t)b & 0xFFFFU;
-    const int64_t mid = (int64_t)(ah * (int32_t)bl) + (int64_t)((int32_t)al * bh);
-    return ((int64_t)(ah * bh) * 4294967296LL) + (mid * 65536) + (int64_t)(al * bl);
+    const int32_t m1 = ah * (int32_t)bl;
+    const int32_t m2 = (int32_t)al * bh;
+    const uint32_t lo = al * bl;
+    const uint32_t s1 = lo + ((uint32_t)m1 << 16);
+    const uint32_t s2 = s1 + ((uint32_t)m2 << 16);
+    const uint32_t hi = (uint32_t)(ah * bh) + (uint32_t)(m1 >> 16) + (uint32_t)(m2 >> 16) + ((s1 < lo) ? 1U : 0U) +
+                        ((s2 < s1) ? 1U : 0U);
+    /* The uint64 -> int64 conversion is the modulo one (see narrow16). */
+    return (int64_t)(((uint64_t)hi << 32) | (uint64_t)s2);
 }
 #endif
 
