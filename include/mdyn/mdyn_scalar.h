@@ -466,6 +466,80 @@ MDYN_FX_INLINE mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b,
 }
 #endif
 
+/*
+ * Longer sums with one rounding: an accumulator mdyn_acc holds a sum of
+ * products unrounded (fixed point: an int64 in units of 2^-32; floating
+ * point: just an mdyn_real, so the expression is evaluated exactly as
+ * written, left to right as the calls nest). acc_dot2(n) starts a sum with
+ * a b +- c d, acc_of(a) with a; acc_add, acc_madd, acc_msub extend it;
+ * acc_round gives the mdyn_real (fixed: rounded to nearest, saturating).
+ * Fixed point: the products of a pair are added without a check (two
+ * finite products stay below 2^63); every further addition is checked, and
+ * an overflow counts as a saturation (mdyn_fixed_overflow_count) and
+ * leaves +-2^62, which acc_round saturates with the right sign.
+ */
+#if MDYN_SCALAR_IS_FLOATING
+typedef mdyn_real mdyn_acc;
+static inline mdyn_acc mdyn_acc_of(mdyn_real a) { return a; }
+static inline mdyn_acc mdyn_acc_dot2(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d) { return (a * b) + (c * d); }
+static inline mdyn_acc mdyn_acc_dot2n(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d) { return (a * b) - (c * d); }
+static inline mdyn_acc mdyn_acc_add(mdyn_acc x, mdyn_acc y) { return x + y; }
+static inline mdyn_acc mdyn_acc_madd(mdyn_acc x, mdyn_real a, mdyn_real b) { return x + (a * b); }
+static inline mdyn_acc mdyn_acc_msub(mdyn_acc x, mdyn_real a, mdyn_real b) { return x - (a * b); }
+static inline mdyn_real mdyn_acc_round(mdyn_acc x) { return x; }
+#else
+#if MDYN_REAL_OPAQUE
+typedef struct {
+    int64_t w;
+} mdyn_acc;
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYNI_ACC_RAW(x) ((x).w)
+/* cppcheck-suppress misra-c2012-2.5 */
+#define MDYNI_ACC_MK(x) ((mdyn_acc){ (int64_t)(x) })
+#else
+typedef int64_t mdyn_acc;
+#define MDYNI_ACC_RAW(x) (x)
+#define MDYNI_ACC_MK(x) ((mdyn_acc)(x))
+#endif
+/* x + y, checked (see above). */
+MDYN_FX_INLINE mdyn_acc mdyni_acc_sum(int64_t x, int64_t y)
+{
+    int64_t t;
+#if defined(__GNUC__) || defined(__clang__)
+    const _Bool over = __builtin_add_overflow(x, y, &t);
+#else
+    const _Bool over = ((y > 0) && (x > (INT64_MAX - y))) || ((y < 0) && (x < (INT64_MIN - y)));
+    t = over ? 0 : (x + y);
+#endif
+    if (over) {
+        (void)mdyn_fixed_saturate((y < 0) ? 1 : 0);
+        t = (y < 0) ? -((int64_t)1 << 62) : ((int64_t)1 << 62);
+    }
+    return MDYNI_ACC_MK(t);
+}
+MDYN_FX_INLINE mdyn_acc mdyn_acc_of(mdyn_real a) { return MDYNI_ACC_MK((int64_t)MDYNI_FX_RAW(a) * 65536); }
+MDYN_FX_INLINE mdyn_acc mdyn_acc_dot2(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    return MDYNI_ACC_MK(
+        mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)), mdyni_fx_mul64(MDYNI_FX_RAW(c), MDYNI_FX_RAW(d))));
+}
+MDYN_FX_INLINE mdyn_acc mdyn_acc_dot2n(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
+{
+    return MDYNI_ACC_MK(
+        mdyni_fx_wrap_add(mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)), -mdyni_fx_mul64(MDYNI_FX_RAW(c), MDYNI_FX_RAW(d))));
+}
+MDYN_FX_INLINE mdyn_acc mdyn_acc_add(mdyn_acc x, mdyn_acc y) { return mdyni_acc_sum(MDYNI_ACC_RAW(x), MDYNI_ACC_RAW(y)); }
+MDYN_FX_INLINE mdyn_acc mdyn_acc_madd(mdyn_acc x, mdyn_real a, mdyn_real b)
+{
+    return mdyni_acc_sum(MDYNI_ACC_RAW(x), mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)));
+}
+MDYN_FX_INLINE mdyn_acc mdyn_acc_msub(mdyn_acc x, mdyn_real a, mdyn_real b)
+{
+    return mdyni_acc_sum(MDYNI_ACC_RAW(x), -mdyni_fx_mul64(MDYNI_FX_RAW(a), MDYNI_FX_RAW(b)));
+}
+MDYN_FX_INLINE mdyn_real mdyn_acc_round(mdyn_acc x) { return mdyni_fx_narrow16(MDYNI_ACC_RAW(x)); }
+#endif
+
 /* Comparisons (every build); a struct cannot be compared with <. They
  * return _Bool, MISRA C's essentially Boolean type. */
 #if MDYN_SCALAR_IS_FIXED
