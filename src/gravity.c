@@ -11,148 +11,10 @@
  * The joint rotations E_i are never formed: a vector is rotated by the
  * constant placement R0 and then by the joint angle, in one coordinate plane
  * for a coordinate axis (4 multiplications, the common case) or by
- * Rodrigues' formula for a general one. A placement that is a signed
- * permutation (DH alpha or URDF rpy angles in multiples of pi/2 once
- * rounded to the type: every bundled arm in the fixed-point build) is
- * applied as one, without multiplications; that is exact, so the result
- * has the same bits either way. The multiplications saved matter most on
- * a core without a 32x32->64 multiply (Cortex-M0: about 40 instructions per
- * fixed-point product).
+ * Rodrigues' formula for a general one, and a placement that is a signed
+ * permutation costs no multiplication (joint_to_child, mdyn_internal.h).
  */
 #include "mdyn_internal.h"
-
-/* A placement R0 that is a signed permutation: row i has its entry +-1 in
- * column col[i] (neg[i] = 1 for -1) and zeros elsewhere, no two rows in
- * one column. is_perm = 0 when R0 is not one. */
-typedef struct placement {
-    uint8_t col[3];
-    uint8_t neg[3];
-    uint8_t is_perm;
-} placement;
-
-/* Exact comparisons (a rounded 6e-17 is not zero). Written out: on a
- * Cortex-M3 the test must cost less than the 18 products it saves. */
-static void perm_of(const mdyn_real R[9], placement *pl)
-{
-    unsigned used = 0U;
-    int i;
-    pl->is_perm = 0U;
-    for (i = 0; i < 3; ++i) {
-        const mdyn_real *row = &R[3 * i];
-        unsigned j;
-        _Bool ok;
-        if (!mdyn_eq(row[0], ZERO)) {
-            j = 0U;
-            ok = mdyn_eq(row[1], ZERO) && mdyn_eq(row[2], ZERO);
-        } else if (!mdyn_eq(row[1], ZERO)) {
-            j = 1U;
-            ok = mdyn_eq(row[2], ZERO);
-        } else {
-            j = 2U;
-            ok = !mdyn_eq(row[2], ZERO);
-        }
-        if (!ok || ((used & (1U << j)) != 0U)) {
-            return;
-        }
-        if (mdyn_eq(row[j], ONE)) {
-            pl->neg[i] = 0U;
-        } else if (mdyn_eq(row[j], MDYN_REAL_C(-1.0))) {
-            pl->neg[i] = 1U;
-        } else {
-            return;
-        }
-        used |= 1U << j;
-        pl->col[i] = (uint8_t)j;
-    }
-    pl->is_perm = 1U;
-}
-
-/* +-x: the sign of row i of a permutation placement. */
-static inline mdyn_real perm_sign(const placement *pl, int i, mdyn_real x)
-{
-    return (pl->neg[i] != 0U) ? mdyn_neg(x) : x;
-}
-
-/* t = R0^T x, by the permutation if R0 is one. */
-static inline void place_t(const mdyn_real R[9], const placement *pl, const mdyn_real x[3], mdyn_real t[3])
-{
-    if (pl->is_perm != 0U) {
-        t[pl->col[0]] = perm_sign(pl, 0, x[0]);
-        t[pl->col[1]] = perm_sign(pl, 1, x[1]);
-        t[pl->col[2]] = perm_sign(pl, 2, x[2]);
-    } else {
-        m3t_mul_v3(R, x, t);
-    }
-}
-
-/* x = R0 t, by the permutation if R0 is one. */
-static inline void place(const mdyn_real R[9], const placement *pl, const mdyn_real t[3], mdyn_real x[3])
-{
-    if (pl->is_perm != 0U) {
-        x[0] = perm_sign(pl, 0, t[pl->col[0]]);
-        x[1] = perm_sign(pl, 1, t[pl->col[1]]);
-        x[2] = perm_sign(pl, 2, t[pl->col[2]]);
-    } else {
-        m3_mul_v3(R, t, x);
-    }
-}
-
-/* y = E x = Rot(axis, q)^T R0^T x, with (s, c) of the joint angle (the
- * sign of a negative coordinate axis folded into s). Prismatic: E = R0^T. */
-static inline void to_child(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
-                            const mdyn_real x[3], mdyn_real y[3])
-{
-    mdyn_real t[3];
-    place_t(jt->rot, pl, x, t);
-    if (jt->type == MDYN_JOINT_PRISMATIC) {
-        v3_copy(t, y);
-    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
-        const int k = plane[0];
-        const int a = plane[1];
-        const int b = plane[2];
-        y[k] = t[k];
-        y[a] = mdyn_dot2(c, t[a], s, t[b]);
-        y[b] = mdyn_dot2n(c, t[b], s, t[a]);
-    } else {
-        /* Rot(u, -q) t = c t - s (u x t) + (1 - c)(u . t) u */
-        const mdyn_real *u = jt->axis;
-        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, t));
-        mdyn_real ut[3];
-        v3_cross(u, t, ut);
-        y[0] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[0]), s, ut[0]), w, u[0]);
-        y[1] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[1]), s, ut[1]), w, u[1]);
-        y[2] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[2]), s, ut[2]), w, u[2]);
-    }
-}
-
-/* x = E^T y = R0 Rot(axis, q) y */
-static inline void to_parent(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
-                             const mdyn_real y[3], mdyn_real x[3])
-{
-    mdyn_real t[3];
-    if (jt->type == MDYN_JOINT_PRISMATIC) {
-        v3_copy(y, t);
-    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
-        const int k = plane[0];
-        const int a = plane[1];
-        const int b = plane[2];
-        t[k] = y[k];
-        t[a] = mdyn_dot2n(c, y[a], s, y[b]);
-        t[b] = mdyn_dot2(c, y[b], s, y[a]);
-    } else {
-        /* Rot(u, q) y = c y + s (u x y) + (1 - c)(u . y) u */
-        const mdyn_real *u = jt->axis;
-        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, y));
-        mdyn_real uy[3];
-        v3_cross(u, y, uy);
-        t[0] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[0]), s, uy[0]), w, u[0]);
-        t[1] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[1]), s, uy[1]), w, u[1]);
-        t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
-    }
-    place(jt->rot, pl, t, x);
-}
 
 /* The torque (force) of joint jt from its subtree's mass and moment mh =
  * (M, H) and the link-frame gravity acceleration a: e . (H x a) about a
@@ -218,8 +80,8 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
                 sc[0] = mdyn_neg(sc[0]);
             }
         }
-        perm_of(jt->rot, &perm[i]);
-        to_child(jt, &perm[i], sc[0], sc[1], a_parent, a);
+        placement_of(jt->rot, &perm[i]);
+        joint_to_child(jt, &perm[i], sc[0], sc[1], a_parent, a);
         mh[0] = jt->body.mass;
         v3_copy(jt->body.h, &mh[1]);
     }
@@ -233,7 +95,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             mdyn_real *acc = data->f[jt->parent];
             mdyn_real h[3];
             mdyn_real r[3];
-            to_parent(jt, &perm[i], data->v[i][0], data->v[i][1], &mh[1], h);
+            joint_to_parent(jt, &perm[i], data->v[i][0], data->v[i][1], &mh[1], h);
             if (jt->type == MDYN_JOINT_REVOLUTE) {
                 v3_copy(jt->pos, r);
             } else {

@@ -159,6 +159,151 @@ extern const unsigned char mdyni_axis_plane[6][3]; /* defined in spatial.c */
  */
 void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X);
 
+/*
+ * The same transforms without forming E (gravity, RNEA): a placement R0
+ * that is a signed permutation (DH alpha or URDF rpy in multiples of pi/2
+ * once rounded to the type: every bundled arm in the fixed-point build) is
+ * applied as one, and a coordinate axis turns one plane. Exact rewrites of
+ * the products with E: the same bits in every build (signed zeros aside).
+ * They matter most on a core without a 32x32->64 multiply (Cortex-M0:
+ * about 40 instructions per fixed-point product).
+ */
+/* A placement R0 that is a signed permutation: row i has its entry +-1 in
+ * column col[i] (neg[i] = 1 for -1) and zeros elsewhere, no two rows in
+ * one column. is_perm = 0 when R0 is not one. */
+typedef struct placement {
+    uint8_t col[3];
+    uint8_t neg[3];
+    uint8_t is_perm;
+} placement;
+
+/* Classifies R0, with exact comparisons (a rounded 6e-17 is not zero).
+ * Tested per call (mdyn_joint has no field for it): on a Cortex-M3 the
+ * test must cost less than the products it saves, hence written out. */
+static inline void placement_of(const mdyn_real R[9], placement *pl)
+{
+    unsigned used = 0U;
+    int i;
+    pl->is_perm = 0U;
+    for (i = 0; i < 3; ++i) {
+        const mdyn_real *row = &R[3 * i];
+        unsigned j;
+        _Bool ok;
+        if (!mdyn_eq(row[0], ZERO)) {
+            j = 0U;
+            ok = mdyn_eq(row[1], ZERO) && mdyn_eq(row[2], ZERO);
+        } else if (!mdyn_eq(row[1], ZERO)) {
+            j = 1U;
+            ok = mdyn_eq(row[2], ZERO);
+        } else {
+            j = 2U;
+            ok = !mdyn_eq(row[2], ZERO);
+        }
+        if (!ok || ((used & (1U << j)) != 0U)) {
+            return;
+        }
+        if (mdyn_eq(row[j], ONE)) {
+            pl->neg[i] = 0U;
+        } else if (mdyn_eq(row[j], MDYN_REAL_C(-1.0))) {
+            pl->neg[i] = 1U;
+        } else {
+            return;
+        }
+        used |= 1U << j;
+        pl->col[i] = (uint8_t)j;
+    }
+    pl->is_perm = 1U;
+}
+
+/* +-x: the sign of row i of a permutation placement. */
+static inline mdyn_real perm_sign(const placement *pl, int i, mdyn_real x)
+{
+    return (pl->neg[i] != 0U) ? mdyn_neg(x) : x;
+}
+
+/* t = R0^T x, by the permutation if R0 is one. */
+static inline void place_t(const mdyn_real R[9], const placement *pl, const mdyn_real x[3], mdyn_real t[3])
+{
+    if (pl->is_perm != 0U) {
+        t[pl->col[0]] = perm_sign(pl, 0, x[0]);
+        t[pl->col[1]] = perm_sign(pl, 1, x[1]);
+        t[pl->col[2]] = perm_sign(pl, 2, x[2]);
+    } else {
+        m3t_mul_v3(R, x, t);
+    }
+}
+
+/* x = R0 t, by the permutation if R0 is one. */
+static inline void place(const mdyn_real R[9], const placement *pl, const mdyn_real t[3], mdyn_real x[3])
+{
+    if (pl->is_perm != 0U) {
+        x[0] = perm_sign(pl, 0, t[pl->col[0]]);
+        x[1] = perm_sign(pl, 1, t[pl->col[1]]);
+        x[2] = perm_sign(pl, 2, t[pl->col[2]]);
+    } else {
+        m3_mul_v3(R, t, x);
+    }
+}
+
+/* y = E x = Rot(axis, q)^T R0^T x for joint jt with placement pl (from
+ * placement_of), with (s, c) of the joint angle (the sign of a negative
+ * coordinate axis folded into s): 4 products for a coordinate axis, plus 9
+ * unless R0 is a permutation. Prismatic: E = R0^T. */
+static inline void joint_to_child(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
+                            const mdyn_real x[3], mdyn_real y[3])
+{
+    mdyn_real t[3];
+    place_t(jt->rot, pl, x, t);
+    if (jt->type == MDYN_JOINT_PRISMATIC) {
+        v3_copy(t, y);
+    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const int k = plane[0];
+        const int a = plane[1];
+        const int b = plane[2];
+        y[k] = t[k];
+        y[a] = mdyn_dot2(c, t[a], s, t[b]);
+        y[b] = mdyn_dot2n(c, t[b], s, t[a]);
+    } else {
+        /* Rot(u, -q) t = c t - s (u x t) + (1 - c)(u . t) u */
+        const mdyn_real *u = jt->axis;
+        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, t));
+        mdyn_real ut[3];
+        v3_cross(u, t, ut);
+        y[0] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[0]), s, ut[0]), w, u[0]);
+        y[1] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[1]), s, ut[1]), w, u[1]);
+        y[2] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[2]), s, ut[2]), w, u[2]);
+    }
+}
+
+/* x = E^T y = R0 Rot(axis, q) y (as joint_to_child) */
+static inline void joint_to_parent(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
+                             const mdyn_real y[3], mdyn_real x[3])
+{
+    mdyn_real t[3];
+    if (jt->type == MDYN_JOINT_PRISMATIC) {
+        v3_copy(y, t);
+    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const int k = plane[0];
+        const int a = plane[1];
+        const int b = plane[2];
+        t[k] = y[k];
+        t[a] = mdyn_dot2n(c, y[a], s, y[b]);
+        t[b] = mdyn_dot2(c, y[b], s, y[a]);
+    } else {
+        /* Rot(u, q) y = c y + s (u x y) + (1 - c)(u . y) u */
+        const mdyn_real *u = jt->axis;
+        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, y));
+        mdyn_real uy[3];
+        v3_cross(u, y, uy);
+        t[0] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[0]), s, uy[0]), w, u[0]);
+        t[1] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[1]), s, uy[1]), w, u[1]);
+        t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
+    }
+    place(jt->rot, pl, t, x);
+}
+
 /* Twist transform parent -> child: out = X m. out must not alias m. */
 static inline void xform_motion(const mdyn_xform *X, const mdyn_real m[6], mdyn_real out[6])
 {
@@ -276,17 +421,66 @@ static inline void joint_subspace(const mdyn_joint *jt, mdyn_real S[6])
     S[off + 2] = jt->axis[2];
 }
 
-/* S^T f for joint jt. */
+/* S^T f for joint jt. For a coordinate axis +-e_k it is +-f_k, which is
+ * what the dot product with the exact unit axis gives in every build. */
 static inline mdyn_real joint_project(const mdyn_joint *jt, const mdyn_real f[6])
 {
-    return v3_dot(jt->axis, (jt->type == MDYN_JOINT_REVOLUTE) ? &f[3] : f);
+    const mdyn_real *x = (jt->type == MDYN_JOINT_REVOLUTE) ? &f[3] : f;
+    mdyn_real p;
+    if (jt->axis_code == MDYN_AXIS_GENERAL) {
+        p = v3_dot(jt->axis, x);
+    } else {
+        const mdyn_real xk = x[mdyni_axis_plane[jt->axis_code][0]];
+        p = (jt->axis_code < MDYN_AXIS_NEG_X) ? xk : mdyn_neg(xk);
+    }
+    return p;
 }
 
-/* out += s * S (adds a multiple of the joint's motion subspace). */
+/* out += s * S (adds a multiple of the joint's motion subspace); one add
+ * for a coordinate axis (the same result as the products with 0 and 1). */
 static inline void joint_add_subspace(const mdyn_joint *jt, mdyn_real s, mdyn_real out[6])
 {
     mdyn_real *dst = (jt->type == MDYN_JOINT_REVOLUTE) ? &out[3] : out;
-    v3_axpy(dst, s, jt->axis, dst);
+    if (jt->axis_code == MDYN_AXIS_GENERAL) {
+        v3_axpy(dst, s, jt->axis, dst);
+    } else {
+        mdyn_real *dk = &dst[mdyni_axis_plane[jt->axis_code][0]];
+        *dk = (jt->axis_code < MDYN_AXIS_NEG_X) ? mdyn_add(*dk, s) : mdyn_sub(*dk, s);
+    }
+}
+
+/* acc += v x (S s), the velocity-product acceleration of a joint moving at
+ * rate s (revolute: lin += v_lin x w, ang += v_ang x w; prismatic: lin +=
+ * v_ang x d, with w or d = s axis). For a coordinate axis +-e_k:
+ * x x (w e_k) = w (x_b e_a - x_a e_b) with (k, a, b) cyclic, 4 products
+ * instead of 12 and the same result as v3_cross_add on the vector with
+ * two exact zeros. */
+static inline void joint_cross_rate_add(const mdyn_joint *jt, mdyn_real s, const mdyn_real v[6], mdyn_real acc[6])
+{
+    if (jt->axis_code == MDYN_AXIS_GENERAL) {
+        mdyn_real t[3];
+        v3_scale(s, jt->axis, t);
+        if (jt->type == MDYN_JOINT_REVOLUTE) {
+            v3_cross_add(v, t, acc);
+            v3_cross_add(&v[3], t, &acc[3]);
+        } else {
+            v3_cross_add(&v[3], t, acc);
+        }
+    } else {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const int a = plane[1];
+        const int b = plane[2];
+        const mdyn_real w = (jt->axis_code < MDYN_AXIS_NEG_X) ? s : mdyn_neg(s);
+        if (jt->type == MDYN_JOINT_REVOLUTE) {
+            acc[a] = mdyn_madd(acc[a], v[b], w);
+            acc[b] = mdyn_msub(acc[b], v[a], w);
+            acc[3 + a] = mdyn_madd(acc[3 + a], v[3 + b], w);
+            acc[3 + b] = mdyn_msub(acc[3 + b], v[3 + a], w);
+        } else {
+            acc[a] = mdyn_madd(acc[a], v[3 + b], w);
+            acc[b] = mdyn_msub(acc[b], v[3 + a], w);
+        }
+    }
 }
 
 /* Transforms a body inertia from the child frame to the parent frame and

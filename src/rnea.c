@@ -5,22 +5,163 @@
  */
 #include "mdyn_internal.h"
 
+/* Joint i's transform in the form the passes use: with a permutation
+ * placement and a coordinate axis (or a prismatic joint), E is applied as
+ * joint_to_child does, 4 products per vector instead of 9 plus the 12 that
+ * form E; otherwise through X = (E, r) from mdyni_joint_xform. X.pos holds
+ * r in both cases. */
+typedef struct rnea_frame {
+    placement pl;
+    mdyn_real s; /* sin and cos of the signed joint angle (revolute) */
+    mdyn_real c;
+} rnea_frame;
+
+static void frame_of(const mdyn_joint *jt, mdyn_real qj, rnea_frame *fr, mdyn_xform *X)
+{
+    fr->pl.is_perm = 0U;
+    if ((jt->type == MDYN_JOINT_PRISMATIC) || (jt->axis_code != MDYN_AXIS_GENERAL)) {
+        placement_of(jt->rot, &fr->pl);
+    }
+    if (fr->pl.is_perm == 0U) {
+        mdyni_joint_xform(jt, qj, X);
+    } else if (jt->type == MDYN_JOINT_PRISMATIC) {
+        /* r = p0 + R0 axis q */
+        mdyn_real d[3];
+        place(jt->rot, &fr->pl, jt->axis, d);
+        v3_axpy(jt->pos, qj, d, X->pos);
+    } else {
+        mdyn_sincos(qj, &fr->s, &fr->c);
+        if (jt->axis_code >= MDYN_AXIS_NEG_X) {
+            fr->s = mdyn_neg(fr->s);
+        }
+        v3_copy(jt->pos, X->pos);
+    }
+}
+
+/* out = E x */
+static inline void rot_to_child(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X, const mdyn_real x[3],
+                                mdyn_real out[3])
+{
+    if (fr->pl.is_perm != 0U) {
+        joint_to_child(jt, &fr->pl, fr->s, fr->c, x, out);
+    } else {
+        m3_mul_v3(X->rot, x, out);
+    }
+}
+
+/* out = E^T x */
+static inline void rot_to_parent(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X,
+                                 const mdyn_real x[3], mdyn_real out[3])
+{
+    if (fr->pl.is_perm != 0U) {
+        joint_to_parent(jt, &fr->pl, fr->s, fr->c, x, out);
+    } else {
+        m3t_mul_v3(X->rot, x, out);
+    }
+}
+
+/* Twist parent -> child (xform_motion): ang = E ang_p, lin = E (lin_p - r x ang_p). */
+static void motion_to_child(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X, const mdyn_real m[6],
+                            mdyn_real out[6])
+{
+    const mdyn_real *r = X->pos;
+    const mdyn_real *w = &m[3];
+    mdyn_real t[3];
+    rot_to_child(jt, fr, X, w, &out[3]);
+    /* lin_p - r x ang_p, rounded once per component */
+    t[0] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[0]), mdyn_acc_dot2n(r[2], w[1], r[1], w[2])));
+    t[1] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[1]), mdyn_acc_dot2n(r[0], w[2], r[2], w[0])));
+    t[2] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[2]), mdyn_acc_dot2n(r[1], w[0], r[0], w[1])));
+    rot_to_child(jt, fr, X, t, out);
+}
+
+/* Wrench child -> parent, accumulated (xform_force_add). */
+static void force_to_parent_add(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X,
+                                const mdyn_real f[6], mdyn_real acc[6])
+{
+    const mdyn_real *r = X->pos;
+    mdyn_real fp[3];
+    mdyn_real np[3];
+    rot_to_parent(jt, fr, X, f, fp);
+    rot_to_parent(jt, fr, X, &f[3], np);
+    v3_add(acc, fp, acc);
+    /* acc_ang + (np + r x fp), rounded once per component */
+    acc[3] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_of(acc[3]), mdyn_acc_add(mdyn_acc_of(np[0]), mdyn_acc_dot2n(r[1], fp[2], r[2], fp[1]))));
+    acc[4] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_of(acc[4]), mdyn_acc_add(mdyn_acc_of(np[1]), mdyn_acc_dot2n(r[2], fp[0], r[0], fp[2]))));
+    acc[5] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_of(acc[5]), mdyn_acc_add(mdyn_acc_of(np[2]), mdyn_acc_dot2n(r[0], fp[1], r[1], fp[0]))));
+}
+
+/*
+ * The net wrench of a body, f = I a + v x* (I v), with I = (m, h, Io):
+ * I x = (m x_lin - h x x_ang, Io x_ang + h x x_lin) and
+ * v x* p = (w x p_lin, w x p_ang + v_lin x p_lin). Each component is one
+ * sum of products (5 or 9 terms, after the 3 or 5 of I v), rounded once:
+ * 12 roundings where inertia_mul twice and force_cross_add take 33.
+ */
+static void body_wrench(const mdyn_body_inertia *I, const mdyn_real v[6], const mdyn_real a[6], mdyn_real f[6])
+{
+    const mdyn_real m = I->mass;
+    const mdyn_real *h = I->h;
+    const mdyn_real *S = I->inertia_o; /* xx xy xz yy yz zz */
+    const mdyn_real *vl = v;
+    const mdyn_real *w = &v[3];
+    const mdyn_real *al = a;
+    const mdyn_real *aw = &a[3];
+    mdyn_real pl[3]; /* I v */
+    mdyn_real pa[3];
+    pl[0] = mdyn_acc_round(mdyn_acc_msub(mdyn_acc_dot2(m, vl[0], h[2], w[1]), h[1], w[2]));
+    pl[1] = mdyn_acc_round(mdyn_acc_msub(mdyn_acc_dot2(m, vl[1], h[0], w[2]), h[2], w[0]));
+    pl[2] = mdyn_acc_round(mdyn_acc_msub(mdyn_acc_dot2(m, vl[2], h[1], w[0]), h[0], w[1]));
+    pa[0] = mdyn_acc_round(
+        mdyn_acc_msub(mdyn_acc_add(mdyn_acc_dot2(S[0], w[0], S[1], w[1]), mdyn_acc_dot2(S[2], w[2], h[1], vl[2])), h[2], vl[1]));
+    pa[1] = mdyn_acc_round(
+        mdyn_acc_msub(mdyn_acc_add(mdyn_acc_dot2(S[1], w[0], S[3], w[1]), mdyn_acc_dot2(S[4], w[2], h[2], vl[0])), h[0], vl[2]));
+    pa[2] = mdyn_acc_round(
+        mdyn_acc_msub(mdyn_acc_add(mdyn_acc_dot2(S[2], w[0], S[4], w[1]), mdyn_acc_dot2(S[5], w[2], h[0], vl[1])), h[1], vl[0]));
+    /* m al - h x aw + w x pl */
+    f[0] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_msub(mdyn_acc_dot2(m, al[0], h[2], aw[1]), h[1], aw[2]), mdyn_acc_dot2n(w[1], pl[2], w[2], pl[1])));
+    f[1] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_msub(mdyn_acc_dot2(m, al[1], h[0], aw[2]), h[2], aw[0]), mdyn_acc_dot2n(w[2], pl[0], w[0], pl[2])));
+    f[2] = mdyn_acc_round(
+        mdyn_acc_add(mdyn_acc_msub(mdyn_acc_dot2(m, al[2], h[1], aw[0]), h[0], aw[1]), mdyn_acc_dot2n(w[0], pl[1], w[1], pl[0])));
+    /* Io aw + h x al + w x pa + vl x pl */
+    f[3] = mdyn_acc_round(mdyn_acc_madd(
+        mdyn_acc_add(mdyn_acc_add(mdyn_acc_add(mdyn_acc_dot2(S[0], aw[0], S[1], aw[1]), mdyn_acc_dot2n(h[1], al[2], h[2], al[1])),
+                                  mdyn_acc_dot2n(w[1], pa[2], w[2], pa[1])),
+                     mdyn_acc_dot2n(vl[1], pl[2], vl[2], pl[1])),
+        S[2], aw[2]));
+    f[4] = mdyn_acc_round(mdyn_acc_madd(
+        mdyn_acc_add(mdyn_acc_add(mdyn_acc_add(mdyn_acc_dot2(S[1], aw[0], S[3], aw[1]), mdyn_acc_dot2n(h[2], al[0], h[0], al[2])),
+                                  mdyn_acc_dot2n(w[2], pa[0], w[0], pa[2])),
+                     mdyn_acc_dot2n(vl[2], pl[0], vl[0], pl[2])),
+        S[4], aw[2]));
+    f[5] = mdyn_acc_round(mdyn_acc_madd(
+        mdyn_acc_add(mdyn_acc_add(mdyn_acc_add(mdyn_acc_dot2(S[2], aw[0], S[4], aw[1]), mdyn_acc_dot2n(h[0], al[1], h[1], al[0])),
+                                  mdyn_acc_dot2n(w[0], pa[1], w[1], pa[0])),
+                     mdyn_acc_dot2n(vl[0], pl[1], vl[1], pl[0])),
+        S[5], aw[2]));
+}
+
 void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, const mdyn_real *qd,
                     const mdyn_real *qdd, const mdyn_real *fext, mdyn_real *tau)
 {
     const int n = model->n;
+    rnea_frame frame[MDYN_MAX_DOF];
     int i;
 
     /* Forward pass: velocities, accelerations and the net body wrenches. */
     for (i = 0; i < n; ++i) {
         const mdyn_joint *jt = &model->joint[i];
         const mdyn_xform *X = &data->X[i];
+        const rnea_frame *fr = &frame[i];
         mdyn_real *v = data->v[i];
         mdyn_real *a = data->a[i];
         mdyn_real *f = data->f[i];
-        mdyn_real t[3];
-        mdyn_real Iv[6];
-        mdyni_joint_xform(jt, q[i], &data->X[i]);
+        frame_of(jt, q[i], &frame[i], &data->X[i]);
         if (jt->parent < 0) {
             /* Base at rest, accelerating upwards at -g. */
             mdyn_real g[3];
@@ -31,30 +172,22 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
             v[3] = ZERO;
             v[4] = ZERO;
             v[5] = ZERO;
-            m3_mul_v3(X->rot, g, a);
+            rot_to_child(jt, fr, X, g, a);
             a[3] = ZERO;
             a[4] = ZERO;
             a[5] = ZERO;
         } else {
-            xform_motion(X, data->v[jt->parent], v);
-            xform_motion(X, data->a[jt->parent], a);
+            motion_to_child(jt, fr, X, data->v[jt->parent], v);
+            motion_to_child(jt, fr, X, data->a[jt->parent], a);
         }
         /* a += v x (S qd), before v takes its own joint's rate (S x S = 0). */
-        v3_scale(qd[i], jt->axis, t);
-        if (jt->type == MDYN_JOINT_REVOLUTE) {
-            v3_cross_add(v, t, a);         /* lin: v_lin x w_j */
-            v3_cross_add(&v[3], t, &a[3]); /* ang: w x w_j */
-        } else {
-            v3_cross_add(&v[3], t, a); /* lin: w x v_j */
-        }
+        joint_cross_rate_add(jt, qd[i], v, a);
         joint_add_subspace(jt, qd[i], v);
         if (qdd != NULL) {
             joint_add_subspace(jt, qdd[i], a);
         }
 
-        inertia_mul(&jt->body, a, f);
-        inertia_mul(&jt->body, v, Iv);
-        force_cross_add(v, Iv, f);
+        body_wrench(&jt->body, v, a, f);
         if (fext != NULL) {
             int k;
             for (k = 0; k < 6; ++k) {
@@ -72,7 +205,7 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
         }
         tau[i] = t;
         if (jt->parent >= 0) {
-            xform_force_add(&data->X[i], data->f[i], data->f[jt->parent]);
+            force_to_parent_add(jt, &frame[i], &data->X[i], data->f[i], data->f[jt->parent]);
         }
     }
 }
