@@ -45,7 +45,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
 {
     const uint32_t mark = mdyn_overflow_mark();
     int rc = check_model_ptr(model, data);
-    placement perm[MDYN_MAX_DOF];
+    axis_map map[MDYN_MAX_DOF]; /* the fast joints' transforms */
     int n;
     int i;
     if (rc != MDYN_OK) {
@@ -62,26 +62,35 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
 
     /* Forward: link-frame gravity acceleration a_i (data->a[i][0..2]) and
      * the body's own mass and first moment (data->f[i][0], f[i][1..3]).
-     * data->v[i][0..1] keeps (sin, cos) of the signed angle of fast joints. */
+     * data->v[i] keeps the transform's coefficients: the axis_map's for a
+     * fast joint, else (sin, cos) of the signed angle. */
     for (i = 0; i < n; ++i) {
         const mdyn_joint *jt = &model->joint[i];
         mdyn_real *a = data->a[i];
         mdyn_real *mh = data->f[i];
         mdyn_real *sc = data->v[i];
         mdyn_real g[3];
+        placement pl;
         const mdyn_real *a_parent = data->a[(jt->parent < 0) ? 0 : jt->parent];
         if (jt->parent < 0) {
             v3_scale(MDYN_REAL_C(-1.0), model->gravity, g);
             a_parent = g;
         }
+        sc[0] = ZERO;
+        sc[1] = ONE;
         if (jt->type == MDYN_JOINT_REVOLUTE) {
             mdyn_sincos(q[i], &sc[0], &sc[1]);
             if ((jt->axis_code >= MDYN_AXIS_NEG_X) && (jt->axis_code <= MDYN_AXIS_NEG_Z)) {
                 sc[0] = mdyn_neg(sc[0]);
             }
         }
-        placement_of(jt->rot, &perm[i]);
-        joint_to_child(jt, &perm[i], sc[0], sc[1], a_parent, a);
+        placement_of(jt->rot, &pl);
+        axis_map_of(jt, &pl, sc[0], sc[1], &map[i], sc);
+        if (map[i].fast != 0U) {
+            axis_to_child(&map[i], sc, a_parent, a);
+        } else {
+            joint_to_child(jt, &pl, sc[0], sc[1], a_parent, a);
+        }
         mh[0] = jt->body.mass;
         v3_copy(jt->body.h, &mh[1]);
     }
@@ -95,14 +104,20 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             mdyn_real *acc = data->f[jt->parent];
             mdyn_real h[3];
             mdyn_real r[3];
-            joint_to_parent(jt, &perm[i], data->v[i][0], data->v[i][1], &mh[1], h);
-            if (jt->type == MDYN_JOINT_REVOLUTE) {
-                v3_copy(jt->pos, r);
+            v3_copy(jt->pos, r);
+            if (map[i].fast != 0U) {
+                axis_to_parent(&map[i], data->v[i], &mh[1], h);
             } else {
-                /* r = p0 + q R0 axis */
-                mdyn_real d[3];
-                place(jt->rot, &perm[i], jt->axis, d);
-                v3_axpy(jt->pos, q[i], d, r);
+                /* the rare joints: the placement's test once more */
+                placement pl;
+                placement_of(jt->rot, &pl);
+                joint_to_parent(jt, &pl, data->v[i][0], data->v[i][1], &mh[1], h);
+                if (jt->type == MDYN_JOINT_PRISMATIC) {
+                    /* r = p0 + q R0 axis */
+                    mdyn_real d[3];
+                    place(jt->rot, &pl, jt->axis, d);
+                    v3_axpy(jt->pos, q[i], d, r);
+                }
             }
             acc[0] = mdyn_add(acc[0], mh[0]);
             acc[1] = mdyn_add(acc[1], mdyn_madd(h[0], mh[0], r[0]));

@@ -186,6 +186,11 @@ static inline void placement_of(const mdyn_real R[9], placement *pl)
     int i;
     pl->is_perm = 0U;
     for (i = 0; i < 3; ++i) {
+        /* defined even where the test fails (is_perm = 0 is what counts) */
+        pl->col[i] = (uint8_t)i;
+        pl->neg[i] = 0U;
+    }
+    for (i = 0; i < 3; ++i) {
         const mdyn_real *row = &R[3 * i];
         unsigned j;
         _Bool ok;
@@ -302,6 +307,73 @@ static inline void joint_to_parent(const mdyn_joint *jt, const placement *pl, md
         t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
     }
     place(jt->rot, pl, t, x);
+}
+
+/*
+ * The common case in sparse form: a revolute joint about a coordinate axis
+ * +-e_k with a permutation placement. Child coordinate k is +-parent
+ * coordinate pk; the plane (a, b) of the axis comes from parent pa and pb:
+ *   y_a = ca x_pa + sb x_pb,  y_b = cb x_pb - sa x_pa,
+ * with R0's signs folded into the (s, c) pairs cs = (ca, sa, cb, sb). The
+ * same products as joint_to_child, without the index and sign shuffling of
+ * place_t in between (a third of the cost on a Cortex-M3).
+ */
+typedef struct axis_map {
+    uint8_t fast; /* 0: not this case */
+    uint8_t k;    /* child frame: the axis and its plane (mdyni_axis_plane) */
+    uint8_t a;
+    uint8_t b;
+    uint8_t pk; /* the parent coordinates they come from */
+    uint8_t pa;
+    uint8_t pb;
+    uint8_t neg_k; /* 1: y_k = -x_pk */
+} axis_map;
+
+/* The map of joint jt with placement pl at (s, c) of the signed joint
+ * angle (as joint_to_child), or fast = 0. */
+static inline void axis_map_of(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c, axis_map *m,
+                               mdyn_real cs[4])
+{
+    m->fast = 0U;
+    if ((pl->is_perm != 0U) && (jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        uint8_t row[3]; /* row[j]: the row of R0 whose entry is in column j */
+        row[pl->col[0]] = 0U;
+        row[pl->col[1]] = 1U;
+        row[pl->col[2]] = 2U;
+        m->k = plane[0];
+        m->a = plane[1];
+        m->b = plane[2];
+        m->pk = row[m->k];
+        m->pa = row[m->a];
+        m->pb = row[m->b];
+        m->neg_k = pl->neg[m->pk];
+        cs[0] = (pl->neg[m->pa] != 0U) ? mdyn_neg(c) : c;
+        cs[1] = (pl->neg[m->pa] != 0U) ? mdyn_neg(s) : s;
+        cs[2] = (pl->neg[m->pb] != 0U) ? mdyn_neg(c) : c;
+        cs[3] = (pl->neg[m->pb] != 0U) ? mdyn_neg(s) : s;
+        m->fast = 1U;
+    }
+}
+
+/* y = E x for a fast map. */
+static inline void axis_to_child(const axis_map *m, const mdyn_real cs[4], const mdyn_real x[3], mdyn_real y[3])
+{
+    const mdyn_real xa = x[m->pa];
+    const mdyn_real xb = x[m->pb];
+    y[m->k] = (m->neg_k != 0U) ? mdyn_neg(x[m->pk]) : x[m->pk];
+    y[m->a] = mdyn_dot2(cs[0], xa, cs[3], xb);
+    y[m->b] = mdyn_dot2n(cs[2], xb, cs[1], xa);
+}
+
+/* x = E^T y for a fast map. */
+static inline void axis_to_parent(const axis_map *m, const mdyn_real cs[4], const mdyn_real y[3], mdyn_real x[3])
+{
+    const mdyn_real ya = y[m->a];
+    const mdyn_real yb = y[m->b];
+    x[m->pk] = (m->neg_k != 0U) ? mdyn_neg(y[m->k]) : y[m->k];
+    x[m->pa] = mdyn_dot2n(cs[0], ya, cs[1], yb);
+    x[m->pb] = mdyn_dot2(cs[2], yb, cs[3], ya);
 }
 
 /* Twist transform parent -> child: out = X m. out must not alias m. */

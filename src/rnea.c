@@ -5,85 +5,75 @@
  */
 #include "mdyn_internal.h"
 
-/* Joint i's transform in the form the passes use: with a permutation
- * placement and a coordinate axis (or a prismatic joint), E is applied as
- * joint_to_child does, 4 products per vector instead of 9 plus the 12 that
- * form E; otherwise through X = (E, r) from mdyni_joint_xform. X.pos holds
- * r in both cases. */
-typedef struct rnea_frame {
-    placement pl;
-    mdyn_real s; /* sin and cos of the signed joint angle (revolute) */
-    mdyn_real c;
-} rnea_frame;
-
-static void frame_of(const mdyn_joint *jt, mdyn_real qj, rnea_frame *fr, mdyn_xform *X)
+/* Joint i's transform in the form the passes use: a revolute joint about
+ * a coordinate axis with a permutation placement as an axis_map, with its
+ * coefficients in X.rot[0..3] (data->X is scratch here), 4 products per
+ * vector instead of 9 plus the 12 that form E; any other joint through
+ * X = (E, r) from mdyni_joint_xform. X.pos holds r in both cases. */
+static void frame_of(const mdyn_joint *jt, mdyn_real qj, axis_map *m, mdyn_xform *X)
 {
-    fr->pl.is_perm = 0U;
-    if ((jt->type == MDYN_JOINT_PRISMATIC) || (jt->axis_code != MDYN_AXIS_GENERAL)) {
-        placement_of(jt->rot, &fr->pl);
+    placement pl;
+    pl.is_perm = 0U;
+    m->fast = 0U;
+    if ((jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
+        placement_of(jt->rot, &pl);
     }
-    if (fr->pl.is_perm == 0U) {
+    if (pl.is_perm == 0U) {
         mdyni_joint_xform(jt, qj, X);
-    } else if (jt->type == MDYN_JOINT_PRISMATIC) {
-        /* r = p0 + R0 axis q */
-        mdyn_real d[3];
-        place(jt->rot, &fr->pl, jt->axis, d);
-        v3_axpy(jt->pos, qj, d, X->pos);
     } else {
-        mdyn_sincos(qj, &fr->s, &fr->c);
+        mdyn_real s;
+        mdyn_real c;
+        mdyn_sincos(qj, &s, &c);
         if (jt->axis_code >= MDYN_AXIS_NEG_X) {
-            fr->s = mdyn_neg(fr->s);
+            s = mdyn_neg(s);
         }
+        axis_map_of(jt, &pl, s, c, m, X->rot);
         v3_copy(jt->pos, X->pos);
     }
 }
 
 /* out = E x */
-static inline void rot_to_child(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X, const mdyn_real x[3],
-                                mdyn_real out[3])
+static inline void rot_to_child(const axis_map *m, const mdyn_xform *X, const mdyn_real x[3], mdyn_real out[3])
 {
-    if (fr->pl.is_perm != 0U) {
-        joint_to_child(jt, &fr->pl, fr->s, fr->c, x, out);
+    if (m->fast != 0U) {
+        axis_to_child(m, X->rot, x, out);
     } else {
         m3_mul_v3(X->rot, x, out);
     }
 }
 
 /* out = E^T x */
-static inline void rot_to_parent(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X,
-                                 const mdyn_real x[3], mdyn_real out[3])
+static inline void rot_to_parent(const axis_map *m, const mdyn_xform *X, const mdyn_real x[3], mdyn_real out[3])
 {
-    if (fr->pl.is_perm != 0U) {
-        joint_to_parent(jt, &fr->pl, fr->s, fr->c, x, out);
+    if (m->fast != 0U) {
+        axis_to_parent(m, X->rot, x, out);
     } else {
         m3t_mul_v3(X->rot, x, out);
     }
 }
 
 /* Twist parent -> child (xform_motion): ang = E ang_p, lin = E (lin_p - r x ang_p). */
-static void motion_to_child(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X, const mdyn_real m[6],
-                            mdyn_real out[6])
+static void motion_to_child(const axis_map *map, const mdyn_xform *X, const mdyn_real m[6], mdyn_real out[6])
 {
     const mdyn_real *r = X->pos;
     const mdyn_real *w = &m[3];
     mdyn_real t[3];
-    rot_to_child(jt, fr, X, w, &out[3]);
+    rot_to_child(map, X, w, &out[3]);
     /* lin_p - r x ang_p, rounded once per component */
     t[0] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[0]), mdyn_acc_dot2n(r[2], w[1], r[1], w[2])));
     t[1] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[1]), mdyn_acc_dot2n(r[0], w[2], r[2], w[0])));
     t[2] = mdyn_acc_round(mdyn_acc_add(mdyn_acc_of(m[2]), mdyn_acc_dot2n(r[1], w[0], r[0], w[1])));
-    rot_to_child(jt, fr, X, t, out);
+    rot_to_child(map, X, t, out);
 }
 
 /* Wrench child -> parent, accumulated (xform_force_add). */
-static void force_to_parent_add(const mdyn_joint *jt, const rnea_frame *fr, const mdyn_xform *X,
-                                const mdyn_real f[6], mdyn_real acc[6])
+static void force_to_parent_add(const axis_map *map, const mdyn_xform *X, const mdyn_real f[6], mdyn_real acc[6])
 {
     const mdyn_real *r = X->pos;
     mdyn_real fp[3];
     mdyn_real np[3];
-    rot_to_parent(jt, fr, X, f, fp);
-    rot_to_parent(jt, fr, X, &f[3], np);
+    rot_to_parent(map, X, f, fp);
+    rot_to_parent(map, X, &f[3], np);
     v3_add(acc, fp, acc);
     /* acc_ang + (np + r x fp), rounded once per component */
     acc[3] = mdyn_acc_round(
@@ -150,18 +140,17 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
                     const mdyn_real *qdd, const mdyn_real *fext, mdyn_real *tau)
 {
     const int n = model->n;
-    rnea_frame frame[MDYN_MAX_DOF];
+    axis_map map[MDYN_MAX_DOF];
     int i;
 
     /* Forward pass: velocities, accelerations and the net body wrenches. */
     for (i = 0; i < n; ++i) {
         const mdyn_joint *jt = &model->joint[i];
         const mdyn_xform *X = &data->X[i];
-        const rnea_frame *fr = &frame[i];
         mdyn_real *v = data->v[i];
         mdyn_real *a = data->a[i];
         mdyn_real *f = data->f[i];
-        frame_of(jt, q[i], &frame[i], &data->X[i]);
+        frame_of(jt, q[i], &map[i], &data->X[i]);
         if (jt->parent < 0) {
             /* Base at rest, accelerating upwards at -g. */
             mdyn_real g[3];
@@ -172,13 +161,13 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
             v[3] = ZERO;
             v[4] = ZERO;
             v[5] = ZERO;
-            rot_to_child(jt, fr, X, g, a);
+            rot_to_child(&map[i], X, g, a);
             a[3] = ZERO;
             a[4] = ZERO;
             a[5] = ZERO;
         } else {
-            motion_to_child(jt, fr, X, data->v[jt->parent], v);
-            motion_to_child(jt, fr, X, data->a[jt->parent], a);
+            motion_to_child(&map[i], X, data->v[jt->parent], v);
+            motion_to_child(&map[i], X, data->a[jt->parent], a);
         }
         /* a += v x (S qd), before v takes its own joint's rate (S x S = 0). */
         joint_cross_rate_add(jt, qd[i], v, a);
@@ -205,7 +194,7 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
         }
         tau[i] = t;
         if (jt->parent >= 0) {
-            force_to_parent_add(jt, &frame[i], &data->X[i], data->f[i], data->f[jt->parent]);
+            force_to_parent_add(&map[i], &data->X[i], data->f[i], data->f[jt->parent]);
         }
     }
 }
