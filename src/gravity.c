@@ -41,6 +41,18 @@ static mdyn_real joint_torque(const mdyn_joint *jt, const mdyn_real mh[4], const
     return t;
 }
 
+/* acc += h + M r, skipping the products with a zero offset (most joint
+ * origins have one or two zero coordinates; a product costs ~40
+ * instructions on a Cortex-M0). h + M 0 is h in every build. */
+static void moment_to_parent_add(const mdyn_real h[3], mdyn_real mass, const mdyn_real r[3], mdyn_real acc[3])
+{
+    int k;
+    for (k = 0; k < 3; ++k) {
+        const mdyn_real hk = mdyn_eq(r[k], ZERO) ? h[k] : mdyn_madd(h[k], mass, r[k]);
+        acc[k] = mdyn_add(acc[k], hk);
+    }
+}
+
 int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, mdyn_real *tau)
 {
     const uint32_t mark = mdyn_overflow_mark();
@@ -120,9 +132,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
                 }
             }
             acc[0] = mdyn_add(acc[0], mh[0]);
-            acc[1] = mdyn_add(acc[1], mdyn_madd(h[0], mh[0], r[0]));
-            acc[2] = mdyn_add(acc[2], mdyn_madd(h[1], mh[0], r[1]));
-            acc[3] = mdyn_add(acc[3], mdyn_madd(h[2], mh[0], r[2]));
+            moment_to_parent_add(h, mh[0], r, &acc[1]);
         }
     }
     if (result_bad(mark, tau, n) != 0) {
