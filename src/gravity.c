@@ -96,11 +96,12 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
                 sc[0] = mdyn_neg(sc[0]);
             }
         }
-        placement_of(jt->rot, &pl);
-        axis_map_of(jt, &pl, sc[0], sc[1], &map[i], sc);
+        axis_map_of(jt, &map[i]);
         if (map[i].fast != 0U) {
+            axis_map_coef(&map[i], sc[0], sc[1], sc);
             axis_to_child(&map[i], sc, a_parent, a);
         } else {
+            placement_of(jt->rot, &pl);
             joint_to_child(jt, &pl, sc[0], sc[1], a_parent, a);
         }
         mh[0] = jt->body.mass;

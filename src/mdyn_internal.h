@@ -323,37 +323,67 @@ typedef struct axis_map {
     uint8_t k;    /* child frame: the axis and its plane (mdyni_axis_plane) */
     uint8_t a;
     uint8_t b;
-    uint8_t pk; /* the parent coordinates they come from */
-    uint8_t pa;
+    uint8_t pk; /* the parent coordinates they come from: R0 column j */
+    uint8_t pa; /* is +-e_pj, the sign -1 when neg_j = 1 */
     uint8_t pb;
-    uint8_t neg_k; /* 1: y_k = -x_pk */
+    uint8_t neg_k;
+    uint8_t neg_a;
+    uint8_t neg_b;
 } axis_map;
 
-/* The map of joint jt with placement pl at (s, c) of the signed joint
- * angle (as joint_to_child), or fast = 0. */
-static inline void axis_map_of(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c, axis_map *m,
-                               mdyn_real cs[4])
+/* Column j of R0 is +-e_r: *r and *neg (1 for -1); false otherwise. Exact
+ * comparisons (a rounded 6e-17 is not zero). */
+static inline _Bool placement_column(const mdyn_real R[9], unsigned j, uint8_t *r, uint8_t *neg)
+{
+    const mdyn_real x0 = R[j];
+    const mdyn_real x1 = R[3U + j];
+    const mdyn_real x2 = R[6U + j];
+    mdyn_real v;
+    _Bool ok;
+    if (!mdyn_eq(x0, ZERO)) {
+        *r = 0U;
+        v = x0;
+        ok = mdyn_eq(x1, ZERO) && mdyn_eq(x2, ZERO);
+    } else if (!mdyn_eq(x1, ZERO)) {
+        *r = 1U;
+        v = x1;
+        ok = mdyn_eq(x2, ZERO);
+    } else {
+        *r = 2U;
+        v = x2;
+        ok = !mdyn_eq(x2, ZERO);
+    }
+    *neg = (uint8_t)(mdyn_eq(v, ONE) ? 0U : 1U);
+    return ok && (mdyn_eq(v, ONE) || mdyn_eq(v, MDYN_REAL_C(-1.0)));
+}
+
+/* The map of joint jt, fast = 1 when it is a revolute joint about a
+ * coordinate axis whose R0 is a signed permutation (three columns +-e_r,
+ * no row twice). Tested per call (mdyn_joint has no field for it), so it
+ * must cost less than the products it saves: one pass over R0. */
+static inline void axis_map_of(const mdyn_joint *jt, axis_map *m)
 {
     m->fast = 0U;
-    if ((pl->is_perm != 0U) && (jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
+    if ((jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
         const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
-        uint8_t row[3]; /* row[j]: the row of R0 whose entry is in column j */
-        row[pl->col[0]] = 0U;
-        row[pl->col[1]] = 1U;
-        row[pl->col[2]] = 2U;
         m->k = plane[0];
         m->a = plane[1];
         m->b = plane[2];
-        m->pk = row[m->k];
-        m->pa = row[m->a];
-        m->pb = row[m->b];
-        m->neg_k = pl->neg[m->pk];
-        cs[0] = (pl->neg[m->pa] != 0U) ? mdyn_neg(c) : c;
-        cs[1] = (pl->neg[m->pa] != 0U) ? mdyn_neg(s) : s;
-        cs[2] = (pl->neg[m->pb] != 0U) ? mdyn_neg(c) : c;
-        cs[3] = (pl->neg[m->pb] != 0U) ? mdyn_neg(s) : s;
-        m->fast = 1U;
+        if (placement_column(jt->rot, m->k, &m->pk, &m->neg_k) && placement_column(jt->rot, m->a, &m->pa, &m->neg_a) &&
+            placement_column(jt->rot, m->b, &m->pb, &m->neg_b) && (m->pk != m->pa) && (m->pk != m->pb) &&
+            (m->pa != m->pb)) {
+            m->fast = 1U;
+        }
     }
+}
+
+/* cs of a fast map at (s, c) of the signed joint angle (as joint_to_child). */
+static inline void axis_map_coef(const axis_map *m, mdyn_real s, mdyn_real c, mdyn_real cs[4])
+{
+    cs[0] = (m->neg_a != 0U) ? mdyn_neg(c) : c;
+    cs[1] = (m->neg_a != 0U) ? mdyn_neg(s) : s;
+    cs[2] = (m->neg_b != 0U) ? mdyn_neg(c) : c;
+    cs[3] = (m->neg_b != 0U) ? mdyn_neg(s) : s;
 }
 
 /* y = E x for a fast map. */

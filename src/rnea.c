@@ -12,13 +12,8 @@
  * X = (E, r) from mdyni_joint_xform. X.pos holds r in both cases. */
 static void frame_of(const mdyn_joint *jt, mdyn_real qj, axis_map *m, mdyn_xform *X)
 {
-    placement pl;
-    pl.is_perm = 0U;
-    m->fast = 0U;
-    if ((jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
-        placement_of(jt->rot, &pl);
-    }
-    if (pl.is_perm == 0U) {
+    axis_map_of(jt, m);
+    if (m->fast == 0U) {
         mdyni_joint_xform(jt, qj, X);
     } else {
         mdyn_real s;
@@ -27,7 +22,7 @@ static void frame_of(const mdyn_joint *jt, mdyn_real qj, axis_map *m, mdyn_xform
         if (jt->axis_code >= MDYN_AXIS_NEG_X) {
             s = mdyn_neg(s);
         }
-        axis_map_of(jt, &pl, s, c, m, X->rot);
+        axis_map_coef(m, s, c, X->rot);
         v3_copy(jt->pos, X->pos);
     }
 }
