@@ -122,7 +122,7 @@ static void aba_accelerations(const mdyn_model *model, mdyn_fd_data *data, mdyn_
         mdyn_real ua = data->u[i];
         if (jt->parent < 0) {
             mdyn_real a0[6];
-            v3_scale(MDYN_REAL_C(-1.0), model->gravity, a0);
+            v3_neg(model->gravity, a0);
             a0[3] = ZERO;
             a0[4] = ZERO;
             a0[5] = ZERO;

@@ -85,7 +85,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
         placement pl;
         const mdyn_real *a_parent = data->a[(jt->parent < 0) ? 0 : jt->parent];
         if (jt->parent < 0) {
-            v3_scale(MDYN_REAL_C(-1.0), model->gravity, g);
+            v3_neg(model->gravity, g);
             a_parent = g;
         }
         sc[0] = ZERO;

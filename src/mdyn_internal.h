@@ -102,6 +102,14 @@ static inline void v3_axpy(const mdyn_real a[3], mdyn_real s, const mdyn_real b[
     out[2] = mdyn_madd(a[2], s, b[2]);
 }
 
+/* out = -a (what v3_scale by -1 gives in every build, without products) */
+static inline void v3_neg(const mdyn_real a[3], mdyn_real out[3])
+{
+    out[0] = mdyn_neg(a[0]);
+    out[1] = mdyn_neg(a[1]);
+    out[2] = mdyn_neg(a[2]);
+}
+
 static inline void v3_scale(mdyn_real s, const mdyn_real a[3], mdyn_real out[3])
 {
     out[0] = mdyn_mul(s, a[0]);

@@ -149,7 +149,7 @@ void mdyni_rnea_core(const mdyn_model *model, mdyn_data *data, const mdyn_real *
         if (jt->parent < 0) {
             /* Base at rest, accelerating upwards at -g. */
             mdyn_real g[3];
-            v3_scale(MDYN_REAL_C(-1.0), model->gravity, g);
+            v3_neg(model->gravity, g);
             v[0] = ZERO;
             v[1] = ZERO;
             v[2] = ZERO;
