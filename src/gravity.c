@@ -11,10 +11,68 @@
  * The joint rotations E_i are never formed: a vector is rotated by the
  * constant placement R0 and then by the joint angle, in one coordinate plane
  * for a coordinate axis (4 multiplications, the common case) or by
- * Rodrigues' formula for a general one, and a placement that is a signed
- * permutation costs no multiplication (joint_to_child, mdyn_internal.h).
+ * Rodrigues' formula for a general one; a placement that is a signed
+ * permutation costs no multiplication (axis_map, mdyn_internal.h).
  */
 #include "mdyn_internal.h"
+
+/* y = E x = Rot(axis, q)^T R0^T x, with (s, c) of the joint angle (the
+ * sign of a negative coordinate axis folded into s). Prismatic: E = R0^T. */
+static inline void to_child(const mdyn_joint *jt, mdyn_real s, mdyn_real c, const mdyn_real x[3],
+                            mdyn_real y[3])
+{
+    mdyn_real t[3];
+    m3t_mul_v3(jt->rot, x, t);
+    if (jt->type == MDYN_JOINT_PRISMATIC) {
+        v3_copy(t, y);
+    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const int k = plane[0];
+        const int a = plane[1];
+        const int b = plane[2];
+        y[k] = t[k];
+        y[a] = mdyn_dot2(c, t[a], s, t[b]);
+        y[b] = mdyn_dot2n(c, t[b], s, t[a]);
+    } else {
+        /* Rot(u, -q) t = c t - s (u x t) + (1 - c)(u . t) u */
+        const mdyn_real *u = jt->axis;
+        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, t));
+        mdyn_real ut[3];
+        v3_cross(u, t, ut);
+        y[0] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[0]), s, ut[0]), w, u[0]);
+        y[1] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[1]), s, ut[1]), w, u[1]);
+        y[2] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[2]), s, ut[2]), w, u[2]);
+    }
+}
+
+/* x = E^T y = R0 Rot(axis, q) y */
+static inline void to_parent(const mdyn_joint *jt, mdyn_real s, mdyn_real c, const mdyn_real y[3],
+                             mdyn_real x[3])
+{
+    mdyn_real t[3];
+    if (jt->type == MDYN_JOINT_PRISMATIC) {
+        v3_copy(y, t);
+    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
+        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
+        const int k = plane[0];
+        const int a = plane[1];
+        const int b = plane[2];
+        t[k] = y[k];
+        t[a] = mdyn_dot2n(c, y[a], s, y[b]);
+        t[b] = mdyn_dot2(c, y[b], s, y[a]);
+    } else {
+        /* Rot(u, q) y = c y + s (u x y) + (1 - c)(u . y) u */
+        const mdyn_real *u = jt->axis;
+        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, y));
+        mdyn_real uy[3];
+        v3_cross(u, y, uy);
+        t[0] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[0]), s, uy[0]), w, u[0]);
+        t[1] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[1]), s, uy[1]), w, u[1]);
+        t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
+    }
+    m3_mul_v3(jt->rot, t, x);
+}
+
 
 /* The torque (force) of joint jt from its subtree's mass and moment mh =
  * (M, H) and the link-frame gravity acceleration a: e . (H x a) about a
@@ -82,7 +140,6 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
         mdyn_real *mh = data->f[i];
         mdyn_real *sc = data->v[i];
         mdyn_real g[3];
-        placement pl;
         const mdyn_real *a_parent = data->a[(jt->parent < 0) ? 0 : jt->parent];
         if (jt->parent < 0) {
             v3_neg(model->gravity, g);
@@ -101,8 +158,7 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             axis_map_coef(&map[i], sc[0], sc[1], sc);
             axis_to_child(&map[i], sc, a_parent, a);
         } else {
-            placement_of(jt->rot, &pl);
-            joint_to_child(jt, &pl, sc[0], sc[1], a_parent, a);
+            to_child(jt, sc[0], sc[1], a_parent, a);
         }
         mh[0] = jt->body.mass;
         v3_copy(jt->body.h, &mh[1]);
@@ -121,14 +177,11 @@ int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q, m
             if (map[i].fast != 0U) {
                 axis_to_parent(&map[i], data->v[i], &mh[1], h);
             } else {
-                /* the rare joints: the placement's test once more */
-                placement pl;
-                placement_of(jt->rot, &pl);
-                joint_to_parent(jt, &pl, data->v[i][0], data->v[i][1], &mh[1], h);
+                to_parent(jt, data->v[i][0], data->v[i][1], &mh[1], h);
                 if (jt->type == MDYN_JOINT_PRISMATIC) {
                     /* r = p0 + q R0 axis */
                     mdyn_real d[3];
-                    place(jt->rot, &pl, jt->axis, d);
+                    m3_mul_v3(jt->rot, jt->axis, d);
                     v3_axpy(jt->pos, q[i], d, r);
                 }
             }

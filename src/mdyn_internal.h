@@ -168,163 +168,18 @@ extern const unsigned char mdyni_axis_plane[6][3]; /* defined in spatial.c */
 void mdyni_joint_xform(const mdyn_joint *jt, mdyn_real qj, mdyn_xform *X);
 
 /*
- * The same transforms without forming E (gravity, RNEA): a placement R0
- * that is a signed permutation (DH alpha or URDF rpy in multiples of pi/2
- * once rounded to the type: every bundled arm in the fixed-point build) is
- * applied as one, and a coordinate axis turns one plane. Exact rewrites of
- * the products with E: the same bits in every build (signed zeros aside).
- * They matter most on a core without a 32x32->64 multiply (Cortex-M0:
- * about 40 instructions per fixed-point product).
- */
-/* A placement R0 that is a signed permutation: row i has its entry +-1 in
- * column col[i] (neg[i] = 1 for -1) and zeros elsewhere, no two rows in
- * one column. is_perm = 0 when R0 is not one. */
-typedef struct placement {
-    uint8_t col[3];
-    uint8_t neg[3];
-    uint8_t is_perm;
-} placement;
-
-/* Classifies R0, with exact comparisons (a rounded 6e-17 is not zero).
- * Tested per call (mdyn_joint has no field for it): on a Cortex-M3 the
- * test must cost less than the products it saves, hence written out. */
-static inline void placement_of(const mdyn_real R[9], placement *pl)
-{
-    unsigned used = 0U;
-    int i;
-    pl->is_perm = 0U;
-    for (i = 0; i < 3; ++i) {
-        /* defined even where the test fails (is_perm = 0 is what counts) */
-        pl->col[i] = (uint8_t)i;
-        pl->neg[i] = 0U;
-    }
-    for (i = 0; i < 3; ++i) {
-        const mdyn_real *row = &R[3 * i];
-        unsigned j;
-        _Bool ok;
-        if (!mdyn_eq(row[0], ZERO)) {
-            j = 0U;
-            ok = mdyn_eq(row[1], ZERO) && mdyn_eq(row[2], ZERO);
-        } else if (!mdyn_eq(row[1], ZERO)) {
-            j = 1U;
-            ok = mdyn_eq(row[2], ZERO);
-        } else {
-            j = 2U;
-            ok = !mdyn_eq(row[2], ZERO);
-        }
-        if (!ok || ((used & (1U << j)) != 0U)) {
-            return;
-        }
-        if (mdyn_eq(row[j], ONE)) {
-            pl->neg[i] = 0U;
-        } else if (mdyn_eq(row[j], MDYN_REAL_C(-1.0))) {
-            pl->neg[i] = 1U;
-        } else {
-            return;
-        }
-        used |= 1U << j;
-        pl->col[i] = (uint8_t)j;
-    }
-    pl->is_perm = 1U;
-}
-
-/* +-x: the sign of row i of a permutation placement. */
-static inline mdyn_real perm_sign(const placement *pl, int i, mdyn_real x)
-{
-    return (pl->neg[i] != 0U) ? mdyn_neg(x) : x;
-}
-
-/* t = R0^T x, by the permutation if R0 is one. */
-static inline void place_t(const mdyn_real R[9], const placement *pl, const mdyn_real x[3], mdyn_real t[3])
-{
-    if (pl->is_perm != 0U) {
-        t[pl->col[0]] = perm_sign(pl, 0, x[0]);
-        t[pl->col[1]] = perm_sign(pl, 1, x[1]);
-        t[pl->col[2]] = perm_sign(pl, 2, x[2]);
-    } else {
-        m3t_mul_v3(R, x, t);
-    }
-}
-
-/* x = R0 t, by the permutation if R0 is one. */
-static inline void place(const mdyn_real R[9], const placement *pl, const mdyn_real t[3], mdyn_real x[3])
-{
-    if (pl->is_perm != 0U) {
-        x[0] = perm_sign(pl, 0, t[pl->col[0]]);
-        x[1] = perm_sign(pl, 1, t[pl->col[1]]);
-        x[2] = perm_sign(pl, 2, t[pl->col[2]]);
-    } else {
-        m3_mul_v3(R, t, x);
-    }
-}
-
-/* y = E x = Rot(axis, q)^T R0^T x for joint jt with placement pl (from
- * placement_of), with (s, c) of the joint angle (the sign of a negative
- * coordinate axis folded into s): 4 products for a coordinate axis, plus 9
- * unless R0 is a permutation. Prismatic: E = R0^T. */
-static inline void joint_to_child(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
-                            const mdyn_real x[3], mdyn_real y[3])
-{
-    mdyn_real t[3];
-    place_t(jt->rot, pl, x, t);
-    if (jt->type == MDYN_JOINT_PRISMATIC) {
-        v3_copy(t, y);
-    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
-        const int k = plane[0];
-        const int a = plane[1];
-        const int b = plane[2];
-        y[k] = t[k];
-        y[a] = mdyn_dot2(c, t[a], s, t[b]);
-        y[b] = mdyn_dot2n(c, t[b], s, t[a]);
-    } else {
-        /* Rot(u, -q) t = c t - s (u x t) + (1 - c)(u . t) u */
-        const mdyn_real *u = jt->axis;
-        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, t));
-        mdyn_real ut[3];
-        v3_cross(u, t, ut);
-        y[0] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[0]), s, ut[0]), w, u[0]);
-        y[1] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[1]), s, ut[1]), w, u[1]);
-        y[2] = mdyn_madd(mdyn_msub(mdyn_mul(c, t[2]), s, ut[2]), w, u[2]);
-    }
-}
-
-/* x = E^T y = R0 Rot(axis, q) y (as joint_to_child) */
-static inline void joint_to_parent(const mdyn_joint *jt, const placement *pl, mdyn_real s, mdyn_real c,
-                             const mdyn_real y[3], mdyn_real x[3])
-{
-    mdyn_real t[3];
-    if (jt->type == MDYN_JOINT_PRISMATIC) {
-        v3_copy(y, t);
-    } else if (jt->axis_code != MDYN_AXIS_GENERAL) {
-        const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
-        const int k = plane[0];
-        const int a = plane[1];
-        const int b = plane[2];
-        t[k] = y[k];
-        t[a] = mdyn_dot2n(c, y[a], s, y[b]);
-        t[b] = mdyn_dot2(c, y[b], s, y[a]);
-    } else {
-        /* Rot(u, q) y = c y + s (u x y) + (1 - c)(u . y) u */
-        const mdyn_real *u = jt->axis;
-        const mdyn_real w = mdyn_mul(mdyn_sub(ONE, c), v3_dot(u, y));
-        mdyn_real uy[3];
-        v3_cross(u, y, uy);
-        t[0] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[0]), s, uy[0]), w, u[0]);
-        t[1] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[1]), s, uy[1]), w, u[1]);
-        t[2] = mdyn_madd(mdyn_madd(mdyn_mul(c, y[2]), s, uy[2]), w, u[2]);
-    }
-    place(jt->rot, pl, t, x);
-}
-
-/*
- * The common case in sparse form: a revolute joint about a coordinate axis
- * +-e_k with a permutation placement. Child coordinate k is +-parent
+ * The joint transform without forming E (gravity, RNEA) in the common
+ * case: a revolute joint about a coordinate axis +-e_k whose placement R0
+ * is a signed permutation (DH alpha or URDF rpy in multiples of pi/2 once
+ * rounded to the type: every bundled arm in the fixed-point build; not in
+ * float, where R0 keeps entries like 6e-17). Child coordinate k is +-parent
  * coordinate pk; the plane (a, b) of the axis comes from parent pa and pb:
  *   y_a = ca x_pa + sb x_pb,  y_b = cb x_pb - sa x_pa,
- * with R0's signs folded into the (s, c) pairs cs = (ca, sa, cb, sb). The
- * same products as joint_to_child, without the index and sign shuffling of
- * place_t in between (a third of the cost on a Cortex-M3).
+ * with R0's signs folded into the (s, c) pairs cs = (ca, sa, cb, sb): 4
+ * products per vector where E costs 9, and 12 to form. The same products
+ * as with E (its other entries are exact zeros and ones), so the same bits
+ * in every build (signed zeros aside). They matter most on a core without
+ * a 32x32->64 multiply (Cortex-M0: about 40 instructions per product).
  */
 typedef struct axis_map {
     uint8_t fast; /* 0: not this case */
@@ -385,7 +240,8 @@ static inline void axis_map_of(const mdyn_joint *jt, axis_map *m)
     }
 }
 
-/* cs of a fast map at (s, c) of the signed joint angle (as joint_to_child). */
+/* cs of a fast map at (s, c) of the joint angle, s negated for a negative
+ * axis. */
 static inline void axis_map_coef(const axis_map *m, mdyn_real s, mdyn_real c, mdyn_real cs[4])
 {
     cs[0] = (m->neg_a != 0U) ? mdyn_neg(c) : c;
