@@ -120,8 +120,9 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
  * gravity), on a dedicated path without velocity or acceleration terms that
  * carries each subtree's mass and first mass moment instead of wrenches:
  * 36-40 % of the time of mdyn_rnea on 6- to 8-joint arms (make bench).
- * Writes data->a, f (subtree mass and moment), v (sin, cos of each
- * revolute joint) and tau; never forms the joint transforms data->X.
+ * Writes data->a, f (subtree mass and moment), v (the sin/cos
+ * coefficients of each revolute joint's rotation) and tau; never forms the
+ * joint transforms data->X.
  * The Panda, instructions per call under qemu (README): Cortex-M0 fixed
  * 17,100, soft float 60,400; M3 fixed 3,880, soft float 25,300; M4F and M7
  * float 2,280. Stack (painted): M0 fixed 248 B, M3 fixed 136 B, M3 soft
