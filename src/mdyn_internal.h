@@ -223,10 +223,15 @@ static inline _Bool placement_column(const mdyn_real R[9], unsigned j, uint8_t *
 /* The map of joint jt, fast = 1 when it is a revolute joint about a
  * coordinate axis whose R0 is a signed permutation (three columns +-e_r,
  * no row twice). Tested per call (mdyn_joint has no field for it), so it
- * must cost less than the products it saves: one pass over R0. */
+ * must cost less than the products it saves: one pass over R0. Only in the
+ * fixed-point build: in float and double a placement computed with sin and
+ * cos keeps entries like 6e-17, the test nearly always fails, and failing
+ * cost more than it saved elsewhere (x86-64 double gravity +10 %, Cortex-M4F
+ * float +26 %). The map is exact, so skipping it changes no result. */
 static inline void axis_map_of(const mdyn_joint *jt, axis_map *m)
 {
     m->fast = 0U;
+#if MDYN_SCALAR_IS_FIXED
     if ((jt->type == MDYN_JOINT_REVOLUTE) && (jt->axis_code != MDYN_AXIS_GENERAL)) {
         const unsigned char *plane = mdyni_axis_plane[jt->axis_code];
         m->k = plane[0];
@@ -238,6 +243,9 @@ static inline void axis_map_of(const mdyn_joint *jt, axis_map *m)
             m->fast = 1U;
         }
     }
+#else
+    (void)jt;
+#endif
 }
 
 /* cs of a fast map at (s, c) of the joint angle, s negated for a negative
