@@ -106,10 +106,10 @@ typedef struct mdyn_coriolis_data {
  * acceleration. fext may be NULL (no external wrenches).
  * Writes data->X, v, a, f and tau. One sin/cos per revolute joint.
  * Cost O(n); the Panda (7 joints), instructions per call measured under
- * qemu (README, make test-firmware): Cortex-M0 fixed 74,100, soft float
- * 207,700; M3 fixed 15,900, soft float 86,700; M4F and M7 float 6,620.
- * Stack (painted, tests/firmware): M0 fixed 352 B, M3 fixed 280 B, M3 soft
- * float 328 B, M4F/M7 float 232 B, M7 double 312 B; x86-64 double 464 B.
+ * qemu (README, make test-firmware): Cortex-M0 fixed 44,300, soft float
+ * 191,500; M3 fixed 11,340, soft float 81,100; M4F and M7 float 5,600.
+ * Stack (painted, tests/firmware): M0 fixed 444 B, M3 fixed 336 B, M3 soft
+ * float 464 B, M4F/M7 float 336 B, M7 double 456 B; x86-64 double 640 B.
  */
 int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
               const mdyn_real *qd, const mdyn_real *qdd, const mdyn_real *fext,
@@ -124,9 +124,9 @@ int mdyn_rnea(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
  * coefficients of each revolute joint's rotation) and tau; never forms the
  * joint transforms data->X.
  * The Panda, instructions per call under qemu (README): Cortex-M0 fixed
- * 17,100, soft float 60,400; M3 fixed 3,880, soft float 25,300; M4F and M7
- * float 2,280. Stack (painted): M0 fixed 248 B, M3 fixed 136 B, M3 soft
- * float 184 B, M4F/M7 float 96 B, M7 double 168 B; x86-64 double 384 B.
+ * 7,970, soft float 53,200; M3 fixed 3,290, soft float 23,200; M4F and M7
+ * float 2,390. Stack (painted): M0 fixed 276 B, M3 fixed 232 B, M3 soft
+ * float 272 B, M4F/M7 float 188 B, M7 double 292 B; x86-64 double 512 B.
  */
 int mdyn_gravity(const mdyn_model *model, mdyn_data *data, const mdyn_real *q,
                  mdyn_real *tau);

@@ -37,9 +37,10 @@
 
 /* The fixed-point operations are a few instructions each; at -Os GCC would
  * otherwise call them out of line, which costs more than the operation
- * (Panda gravity on Cortex-M3: 4,351 instructions out of line, 3,875
- * inline). Not on ARMv6-M: there the multiply is a call anyway, and forced
- * inlining costs 15 KB of a 45 KB image for 3 % of speed. */
+ * (Panda gravity on Cortex-M3, measured before the axis maps of December
+ * 2026: 4,351 instructions out of line, 3,875 inline). Not on ARMv6-M:
+ * there the multiply is a call anyway, and forced inlining costs 15 KB of a
+ * 45 KB image for 3 % of speed. */
 #if (defined(__GNUC__) || defined(__clang__)) && !defined(__ARM_ARCH_6M__)
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_FX_INLINE static inline __attribute__((always_inline))
