@@ -56,7 +56,9 @@ static mdyn_scale scale_norm(int negative, uint64_t mag, int32_t e)
         }
         if (r > 0U) {
             /* the dropped bits rounded through the highest of them */
-            v = (v >> r) + ((v >> (r - 1U)) & 1U);
+            const uint32_t r1 = r - 1U;
+            const uint64_t round_bit = (v >> r1) & (uint64_t)1U;
+            v = (v >> r) + round_bit;
             x -= (int32_t)r;
             if (v == 0x80000000U) {
                 v = 0x40000000U;
@@ -120,7 +122,9 @@ static int round_shift(int64_t p, int32_t sh, int32_t *out)
     } else if (sh > 62) {
         r = 0U; /* below half a unit: mag < 2^62 */
     } else {
-        r = (mag >> (uint32_t)sh) + ((mag >> (uint32_t)(sh - 1)) & 1U);
+        const uint32_t sh1 = (uint32_t)sh - 1U;
+        const uint64_t round_bit = (mag >> sh1) & (uint64_t)1U;
+        r = (mag >> (uint32_t)sh) + round_bit;
     }
     if ((ok != 0) && (r > (uint64_t)INT32_MAX)) {
         ok = 0;

@@ -164,7 +164,7 @@ static inline int32_t quarter_sin(uint64_t g)
     if (idx >= 256U) {
         return quarter_sin_q20[256];
     }
-    w = (int32_t)((uint32_t)(g >> 8) & 0xFFFFU);
+    w = (int32_t)(uint16_t)(g >> 8); /* bits 8..23: the weight, < 2^16 */
     lo = quarter_sin_q20[idx];
     return lo + (((quarter_sin_q20[idx + 1U] - lo) * w) / 65536);
 }

@@ -144,6 +144,14 @@ typedef int32_t mdyn_real;
 #define MDYN_FIXED_FRAC_BITS 16
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_FIXED_ONE 65536
+/* int64 bounds as signed literals (the <stdint.h> forms read as unsigned
+ * constants to MISRA 7.2), and 2^62, the accumulator's saturation value. */
+/* cppcheck-suppress misra-c2012-2.5 ; D3: used by the fixed build's code only */
+#define MDYNI_I64_MAX INT64_C(0x7FFFFFFFFFFFFFFF)
+/* cppcheck-suppress misra-c2012-2.5 ; D3 */
+#define MDYNI_I64_MIN (-MDYNI_I64_MAX - INT64_C(1))
+/* cppcheck-suppress misra-c2012-2.5 ; D3 */
+#define MDYNI_I64_2P62 INT64_C(0x4000000000000000)
 /* cppcheck-suppress misra-c2012-2.5 */
 #define MDYN_REAL_SAT_MAX MDYNI_FX_MK(INT32_MAX)
 /* cppcheck-suppress misra-c2012-2.5 */
@@ -301,7 +309,11 @@ MDYN_FX_INLINE mdyn_real mdyn_div(mdyn_real a, mdyn_real b)
     const int64_t d = (int64_t)MDYNI_FX_RAW(b);
     const int64_t half = ((d < 0) ? -d : d) / 2;
     /* half a divisor away from zero, then C's truncation toward zero */
-    return mdyni_fx_sat64(((n < 0) ? (n - half) : (n + half)) / d);
+    int64_t away = n + half;
+    if (n < 0) {
+        away = n - half;
+    }
+    return mdyni_fx_sat64(away / d);
 }
 MDYN_FX_INLINE mdyn_real mdyn_recip(mdyn_real a) { return mdyn_div(MDYNI_FX_MK(MDYN_FIXED_ONE), a); }
 MDYN_FX_INLINE int mdyn_isfinite(mdyn_real a)
@@ -319,7 +331,11 @@ static inline mdyn_real mdyn_real_from_double(double x)
     if (y >= 2147483647.0) {
         return MDYN_REAL_SAT_MAX;
     }
-    return MDYNI_FX_MK((y < 0.0) ? (y - 0.5) : (y + 0.5));
+    double rounded = y + 0.5;
+    if (y < 0.0) {
+        rounded = y - 0.5;
+    }
+    return MDYNI_FX_MK(rounded);
 }
 static inline double mdyn_real_to_double(mdyn_real a) { return (double)MDYNI_FX_RAW(a) * (1.0 / 65536.0); }
 static inline mdyn_real mdyn_real_from_long(long n) { return mdyni_fx_sat64((int64_t)n * 65536); }
@@ -385,7 +401,8 @@ static inline mdyn_real mdyn_real_from_us(uint64_t us)
 {
 #if MDYN_SCALAR_IS_FIXED
     const uint64_t capped = (us > (uint64_t)32767000000U) ? (uint64_t)32768000000U : us;
-    return mdyni_fx_sat64((int64_t)(((capped * 65536U) + 500000U) / 1000000U));
+    const uint64_t q = ((capped * 65536U) + 500000U) / 1000000U;
+    return mdyni_fx_sat64((int64_t)q);
 #else
     return (mdyn_real)us * MDYN_REAL_C(1.0e-6);
 #endif
@@ -416,7 +433,11 @@ static inline mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b, 
 }
 #else
 /* x + y of two int64 with wrap-around defined (unsigned) arithmetic. */
-MDYN_FX_INLINE int64_t mdyni_fx_wrap_add(int64_t x, int64_t y) { return (int64_t)((uint64_t)x + (uint64_t)y); }
+MDYN_FX_INLINE int64_t mdyni_fx_wrap_add(int64_t x, int64_t y)
+{
+    const uint64_t sum = (uint64_t)x + (uint64_t)y;
+    return (int64_t)sum;
+}
 MDYN_FX_INLINE mdyn_real mdyn_dot2(mdyn_real a, mdyn_real b, mdyn_real c, mdyn_real d)
 {
     return mdyni_fx_narrow16(
@@ -439,7 +460,7 @@ MDYN_FX_INLINE mdyn_real mdyn_dot3(mdyn_real a0, mdyn_real b0, mdyn_real a1, mdy
     }
     return mdyni_fx_narrow16(t);
 #else
-    if (((p > 0) && (s > (INT64_MAX - p))) || ((p < 0) && (s < (INT64_MIN - p)))) {
+    if (((p > 0) && (s > (MDYNI_I64_MAX - p))) || ((p < 0) && (s < (MDYNI_I64_MIN - p)))) {
         return mdyn_fixed_saturate((p < 0) ? 1 : 0);
     }
     return mdyni_fx_narrow16(s + p);
@@ -459,7 +480,7 @@ MDYN_FX_INLINE mdyn_real mdyn_add_dot2n(mdyn_real acc, mdyn_real a, mdyn_real b,
     }
     return mdyni_fx_narrow16(t);
 #else
-    if (((p > 0) && (x > (INT64_MAX - p))) || ((p < 0) && (x < (INT64_MIN - p)))) {
+    if (((p > 0) && (x > (MDYNI_I64_MAX - p))) || ((p < 0) && (x < (MDYNI_I64_MIN - p)))) {
         return mdyn_fixed_saturate((p < 0) ? 1 : 0);
     }
     return mdyni_fx_narrow16(x + p);
@@ -509,12 +530,12 @@ MDYN_FX_INLINE mdyn_acc mdyni_acc_sum(int64_t x, int64_t y)
 #if defined(__GNUC__) || defined(__clang__)
     const _Bool over = __builtin_add_overflow(x, y, &t);
 #else
-    const _Bool over = ((y > 0) && (x > (INT64_MAX - y))) || ((y < 0) && (x < (INT64_MIN - y)));
+    const _Bool over = ((y > 0) && (x > (MDYNI_I64_MAX - y))) || ((y < 0) && (x < (MDYNI_I64_MIN - y)));
     t = over ? 0 : (x + y);
 #endif
     if (over) {
         (void)mdyn_fixed_saturate((y < 0) ? 1 : 0);
-        t = (y < 0) ? -((int64_t)1 << 62) : ((int64_t)1 << 62);
+        t = (y < 0) ? -MDYNI_I64_2P62 : MDYNI_I64_2P62;
     }
     return MDYNI_ACC_MK(t);
 }
