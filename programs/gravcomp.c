@@ -368,7 +368,9 @@ static void log_event(app *a, uint64_t t_us, const char *event, uint32_t reason,
 static void log_fault_edges(app *a, uint32_t *fault_prev, uint32_t *faults_prev, uint32_t *missed_prev)
 {
     const mdyn_gravcomp *gc = &a->gc;
-    const uint64_t t_sent = now_us();
+    uint64_t t_sent;
+    if (a->events == NULL) return; /* no clock read in the loop when nothing is logged */
+    t_sent = now_us();
     if ((gc->stats.faults != *faults_prev) || ((gc->fault & ~*fault_prev) != 0u)) {
         uint64_t age = 0;
         int j;

@@ -332,10 +332,10 @@ static void serve_frames(app *a, uint64_t now)
 
 /* One line of --events: what, which joint or link (-1: none), the arm's
  * simulated time since the release, and a value (kg, N, or a stall's us). */
-static void log_event(app *a, const char *event, int joint, double t_arm, double value)
+static void log_event(app *a, uint64_t t_us, const char *event, int joint, double t_arm, double value)
 {
     if (a->events == NULL) return;
-    fprintf(a->events, "%llu,%s,%d,%.6f,%g\n", (unsigned long long)now_us(), event, joint, t_arm, value);
+    fprintf(a->events, "%llu,%s,%d,%.6f,%g\n", (unsigned long long)t_us, event, joint, t_arm, value);
 }
 
 /* The scripted events (silence, payload) and the CSV row of this pass;
@@ -349,13 +349,13 @@ static int after_step(app *a, const options *o)
     const double tw = (double)(now_us() - a->release_wall_us) * 1e-6;
     int j;
     if (sim->stats.stalls != a->stalls_logged) {
-        log_event(a, "stall", -1, t, (double)sim->stats.stall_max_us);
+        log_event(a, now_us(), "stall", -1, t, (double)sim->stats.stall_max_us);
         a->stalls_logged = sim->stats.stalls;
     }
     if (o->have_silent) {
         const int silent = (tw >= o->silent[1]) && (tw < o->silent[2]);
         (void)mdyn_simarm_set_silent(sim, (int)o->silent[0], silent);
-        if (silent != a->silent_now) log_event(a, silent ? "silence_start" : "silence_end", (int)o->silent[0], t, 0.0);
+        if (silent != a->silent_now) log_event(a, now_us(), silent ? "silence_start" : "silence_end", (int)o->silent[0], t, 0.0);
         a->silent_now = silent;
     }
     if (o->have_push_force && !a->push_done) {
@@ -372,12 +372,12 @@ static int after_step(app *a, const options *o)
                 fprintf(stderr, PROG ": --push-force: refused\n");
                 return -1;
             }
-            log_event(a, "push_start", link, t,
+            log_event(a, now_us(), "push_start", link, t,
                       sqrt((o->push_force[0] * o->push_force[0]) + (o->push_force[1] * o->push_force[1]) +
                            (o->push_force[2] * o->push_force[2])));
         } else if (!push && a->push_now) {
             (void)mdyn_simarm_set_external_force(sim, -1, NULL, NULL);
-            log_event(a, "push_end", -1, t, 0.0);
+            log_event(a, now_us(), "push_end", -1, t, 0.0);
             a->push_done = 1;
         }
         a->push_now = push;
@@ -394,7 +394,7 @@ static int after_step(app *a, const options *o)
             return -1;
         }
         a->payload_done = 1;
-        log_event(a, "payload_attached", o->payload.link, t, o->payload.mass);
+        log_event(a, now_us(), "payload_attached", o->payload.link, t, o->payload.mass);
     }
     if ((a->csv != NULL) && (sim->t_us >= a->next_csv_us)) {
         fprintf(a->csv, "%.6f,%.6f", t, tw);
@@ -433,9 +433,7 @@ static int run(app *a, const options *o)
         if (!sim->running) continue;
         if (a->release_wall_us == 0) {
             a->release_wall_us = sim->start_us; /* before any stall shifts it */
-            if (a->events != NULL) {
-                fprintf(a->events, "%llu,release,-1,0,0\n", (unsigned long long)a->release_wall_us);
-            }
+            log_event(a, a->release_wall_us, "release", -1, 0.0, 0.0);
         }
         if (now_us() < a->release_wall_us) continue;                       /* not released yet */
         if (a->linger_until_us != 0) {
@@ -448,7 +446,7 @@ static int run(app *a, const options *o)
             /* --duration is over: the run's record ends here. With --linger
              * the actuators keep answering, so that the controller can be
              * stopped first and does not see the arm vanish. */
-            log_event(a, "end", -1, (double)(sim->t_us - sim->start_us) * 1e-6, 0.0);
+            log_event(a, now_us(), "end", -1, (double)(sim->t_us - sim->start_us) * 1e-6, 0.0);
             if (a->csv != NULL) (void)fflush(a->csv);
             if (a->events != NULL) (void)fflush(a->events);
             if (o->linger_s <= 0.0) return 0;
