@@ -237,7 +237,8 @@ int mdyn_model_text_read_named(FILE *in, const char *name, mdyn_model *m, mdyn_m
         rc = read_joint(&r, m, i, t, names);
         if (rc != MDYN_OK) return rc;
     }
-    /* Tip frames: checked for form, not used by the dynamics. */
+    /* Tip frames: checked for form, not used by the dynamics; kept with the
+     * names when they are asked for (a calibration writes them back). */
     rc = next_line(&r);
     if (rc < 0) return rc;
     if (rc == 0 || strcmp(r.tok[0], "frames") != 0 || r.ntok != 2) return fail(&r, MDYN_ERR_BAD_ARG, "expected 'frames K'");
@@ -250,7 +251,20 @@ int mdyn_model_text_read_named(FILE *in, const char *name, mdyn_model *m, mdyn_m
         if (rc == 0 || strcmp(r.tok[0], "frame") != 0 || r.ntok != 5 || strcmp(r.tok[3], "joint") != 0)
             return fail(&r, MDYN_ERR_BAD_ARG, "expected 'frame %d NAME joint J'", i);
         if (parse_int(&r, r.tok[4], 0, n - 1, &own)) return MDYN_ERR_BAD_ARG;
+        if (names != NULL) {
+            mdyn_model_text_frame *fr = &names->frame[i];
+            if (i >= MDYN_MODEL_TEXT_FRAMES_MAX)
+                return fail(&r, MDYN_ERR_BAD_ARG, "frame %d: %d frames, at most %d are kept", i, nframes,
+                            MDYN_MODEL_TEXT_FRAMES_MAX);
+            if (take_name(&r, "frame", r.tok[2], fr->name)) return MDYN_ERR_BAD_ARG;
+            fr->joint = own;
+        }
         if ((rc = expect_numbers(&r, "rot", 9, R, 0)) || (rc = expect_numbers(&r, "pos", 3, p, 0))) return rc;
+        if (names != NULL) {
+            memcpy(names->frame[i].rot, R, sizeof R);
+            memcpy(names->frame[i].pos, p, sizeof p);
+            names->n_frames = i + 1;
+        }
     }
     rc = next_line(&r);
     if (rc < 0) return rc;
@@ -398,6 +412,25 @@ static void put_reals(FILE *out, const char *keyword, const mdyn_real *v, int k)
     fputc('\n', out);
 }
 
+/* 1 when the frames of *names are writable: a count in range, each with a
+ * name the reader takes back, a joint of the model and finite numbers. */
+static int frames_ok(const mdyn_model_text_names *names, int n)
+{
+    int i, k;
+    if (names->n_frames < 0 || names->n_frames > MDYN_MODEL_TEXT_FRAMES_MAX) return 0;
+    for (i = 0; i < names->n_frames; ++i) {
+        const mdyn_model_text_frame *fr = &names->frame[i];
+        if (fr->name[0] == '\0' || !mdyn_model_text_name_ok(fr->name) || fr->joint < 0 || fr->joint >= n) return 0;
+        for (k = 0; k < 9; ++k) {
+            if (!mdyn_isfinite(fr->rot[k])) return 0;
+        }
+        for (k = 0; k < 3; ++k) {
+            if (!mdyn_isfinite(fr->pos[k])) return 0;
+        }
+    }
+    return 1;
+}
+
 static void put_limit(FILE *out, mdyn_real v)
 {
     if (same_real(v, MDYN_NO_LIMIT)) fputs(" inf", out);
@@ -456,6 +489,7 @@ int mdyn_model_text_write_named(FILE *out, const mdyn_model *m, const mdyn_model
         for (i = 0; i < m->n; ++i) {
             if (!mdyn_model_text_name_ok(names->joint[i])) return MDYN_ERR_BAD_ARG;
         }
+        if (!frames_ok(names, m->n)) return MDYN_ERR_BAD_ARG;
     }
     /* Everything that can refuse is decided before the first byte. */
     for (i = 0; i < m->n; ++i) {
@@ -499,7 +533,14 @@ int mdyn_model_text_write_named(FILE *out, const mdyn_model *m, const mdyn_model
         if (t != NULL && (t->offset_line[i] != 0 || t->offset[i] != 0.0))
             fprintf(out, "  torque_offset %.17g\n", t->offset[i]);
     }
-    fputs("frames 0\nend\n", out);
+    fprintf(out, "frames %d\n", (names != NULL) ? names->n_frames : 0);
+    for (i = 0; (names != NULL) && (i < names->n_frames); ++i) {
+        const mdyn_model_text_frame *fr = &names->frame[i];
+        fprintf(out, "frame %d %s joint %d\n", i, fr->name, fr->joint);
+        put_reals(out, "rot", fr->rot, 9);
+        put_reals(out, "pos", fr->pos, 3);
+    }
+    fputs("end\n", out);
     if (fflush(out) != 0 || ferror(out)) return MDYN_ERR_BAD_ARG;
     return MDYN_OK;
 }

@@ -453,6 +453,12 @@ static void test_write_names(void **state)
     assert_string_equal(names.model, "mit_arm3_urdf");
     assert_string_equal(names.joint[0], "base_yaw");
     assert_string_equal(names.joint[2], "elbow_pitch");
+    /* its frame: kept with the names, written back */
+    assert_int_equal(names.n_frames, 1);
+    assert_string_equal(names.frame[0].name, "forearm");
+    assert_int_equal(names.frame[0].joint, 2);
+    assert_true(TD(names.frame[0].rot[4]) == 1.0);
+    names.frame[0].pos[2] = TR(0.125); /* a tool offset, to see it come back */
     f = tmpfile();
     assert_non_null(f);
     assert_int_equal(mdyn_model_text_write_named(f, &m, &t, &names, NULL), MDYN_OK);
@@ -461,6 +467,7 @@ static void test_write_names(void **state)
     text[len] = '\0';
     assert_non_null(strstr(text, "name mit_arm3_urdf\n"));
     assert_non_null(strstr(text, "joint 1 shoulder_pitch parent 0 type revolute\n"));
+    assert_non_null(strstr(text, "frames 1\nframe 0 forearm joint 2\n  rot 1 0 0 0 1 0 0 0 1\n  pos 0 0 0.125\nend\n"));
     rewind(f);
     assert_int_equal(mdyn_model_text_read_named(f, "named", &back, NULL, &names_back, err, sizeof err), MDYN_OK);
     fclose(f);
@@ -470,12 +477,20 @@ static void test_write_names(void **state)
     assert_int_equal(mdyn_options_load_model_named("test", "panda", NULL, NULL, -1, &m, NULL, &names), 0);
     assert_string_equal(names.model, "panda");
     assert_int_equal((int)names.joint[3][0], 0);
-    /* refused before the first byte: a blank, a '#', one too long */
-    for (j = 0; j < 3; ++j) {
+    /* refused before the first byte: a blank, a '#', one too long; frames:
+     * unnamed, on joint 7 of a 7-joint arm, not finite, too many */
+    names.n_frames = 1;
+    snprintf(names.frame[0].name, sizeof names.frame[0].name, "tool");
+    names.frame[0].joint = 6;
+    for (j = 0; j < 7; ++j) {
         bad = names;
         if (j == 0) snprintf(bad.joint[1], sizeof bad.joint[1], "upper arm");
         if (j == 1) snprintf(bad.model, sizeof bad.model, "arm#2");
         if (j == 2) memset(bad.joint[0], 'x', sizeof bad.joint[0]); /* no NUL: longer than the format takes */
+        if (j == 3) bad.frame[0].name[0] = '\0';
+        if (j == 4) bad.frame[0].joint = 7;
+        if (j == 5) bad.frame[0].pos[1] = tu_nan();
+        if (j == 6) bad.n_frames = MDYN_MODEL_TEXT_FRAMES_MAX + 1;
         f = tmpfile();
         assert_non_null(f);
         assert_int_equal(mdyn_model_text_write_named(f, &m, NULL, &bad, NULL), MDYN_ERR_BAD_ARG);
@@ -493,6 +508,23 @@ static void test_write_names(void **state)
                      MDYN_ERR_BAD_ARG);
     fclose(f);
     assert_non_null(strstr(err, "long.txt:5: joint name of 128 characters, at most 127"));
+    /* more frames than are kept: refused with the line when names are
+     * asked for, read (and dropped) when not */
+    f = tmpfile();
+    assert_non_null(f);
+    fprintf(f, "mdyn-model 1\nname many\ngravity 0 0 -9.81\njoints 1\njoint 0 j parent -1 type revolute\n"
+               "  rot 1 0 0 0 1 0 0 0 1\n  pos 0 0 0\n  axis 0 0 1\n  mass 1\n  com 0 0 0\n"
+               "  inertia 0.01 0 0 0.01 0 0.01\n  armature 0\n  friction 0 0 0.01\n  limits -inf inf inf inf\n"
+               "frames %d\n", MDYN_MODEL_TEXT_FRAMES_MAX + 1);
+    for (j = 0; j <= MDYN_MODEL_TEXT_FRAMES_MAX; ++j) fprintf(f, "frame %d f%d joint 0\n  rot 1 0 0 0 1 0 0 0 1\n  pos 0 0 0\n", j, j);
+    fputs("end\n", f);
+    rewind(f);
+    assert_int_equal(mdyn_model_text_read_named(f, "many.txt", &back, NULL, NULL, err, sizeof err), MDYN_OK);
+    rewind(f);
+    assert_int_equal(mdyn_model_text_read_named(f, "many.txt", &back, NULL, &names_back, err, sizeof err),
+                     MDYN_ERR_BAD_ARG);
+    fclose(f);
+    assert_non_null(strstr(err, "frame 32: 33 frames, at most 32 are kept"));
 }
 
 int main(void)

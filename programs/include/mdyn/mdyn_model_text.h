@@ -90,7 +90,8 @@ int mdyn_model_text_read_torque(FILE *in, const char *name, mdyn_model *m, mdyn_
  * its 4 nearest neighbours on each side).
  * Limits at MDYN_NO_LIMIT / MDYN_NO_LOWER_LIMIT are written "inf" / "-inf".
  * Names: the model has none; the file gets MDYN_MODEL_TEXT_WRITE_NAME and
- * joint names joint0, joint1, ...; no frames ("frames 0").
+ * joint names joint0, joint1, ...; no frames ("frames 0"; those of a
+ * model read with its names: mdyn_model_text_write_named).
  * t (may be NULL): each joint's torque_scale line is written when its
  * scale is not 1 or scale_line is set, torque_offset likewise (not 0 or
  * offset_line set); %.17g, so the double reads back exactly.
@@ -121,14 +122,34 @@ int mdyn_model_text_write(FILE *out, const mdyn_model *m, const mdyn_model_text_
  * program that writes the model back (a calibration) or names the joints
  * in its messages. An empty name is "not given".
  */
+/* Frames kept with the names (a model file may list more, up to 1000:
+ * read into an mdyn_model_text_names, more than this many is refused,
+ * naming the line, rather than dropped). */
+#define MDYN_MODEL_TEXT_FRAMES_MAX 32
+
+/* A named frame fixed to a joint's frame (`frame K NAME joint J`, its `rot`
+ * and `pos`): a tool or sensor frame. The dynamics do not use it; a program
+ * that writes the model back keeps it. */
+typedef struct mdyn_model_text_frame {
+    char name[MDYN_MODEL_TEXT_NAME_MAX + 1];
+    int joint;
+    mdyn_real rot[9]; /* row-major, frame -> joint frame */
+    mdyn_real pos[3]; /* origin in the joint frame, m */
+} mdyn_model_text_frame;
+
 typedef struct mdyn_model_text_names {
     char model[MDYN_MODEL_TEXT_NAME_MAX + 1];
     char joint[MDYN_MAX_DOF][MDYN_MODEL_TEXT_NAME_MAX + 1];
+    int n_frames; /* 0..MDYN_MODEL_TEXT_FRAMES_MAX */
+    mdyn_model_text_frame frame[MDYN_MODEL_TEXT_FRAMES_MAX];
 } mdyn_model_text_names;
 
 /*
  * mdyn_model_text_load_torque / _read_torque that also return the names in
- * *names (may be NULL). Errors as there.
+ * *names (may be NULL), and the file's frames with them. Errors as there;
+ * with names given, a file of more than MDYN_MODEL_TEXT_FRAMES_MAX frames
+ * or a frame name longer than MDYN_MODEL_TEXT_NAME_MAX is MDYN_ERR_BAD_ARG
+ * naming the line.
  */
 int mdyn_model_text_load_named(const char *path, mdyn_model *m, mdyn_model_text_torque *t,
                                mdyn_model_text_names *names, char *err, size_t errlen);
@@ -146,11 +167,14 @@ int mdyn_model_text_name_ok(const char *name);
 /*
  * mdyn_model_text_write with the names of *names (may be NULL): each name
  * given (not empty) is written in place of MDYN_MODEL_TEXT_WRITE_NAME or
- * joint<i>, so that a model read with its names is written back with
- * them. A name that the reader would not take back as one token (empty
- * is fine; whitespace, '#', or longer than MDYN_MODEL_TEXT_NAME_MAX) is
- * MDYN_ERR_BAD_ARG before the first byte. Otherwise as
- * mdyn_model_text_write (still no frames: "frames 0").
+ * joint<i>, and names->frame[0..n_frames-1] as the file's frames (%.17g,
+ * as the joints), so that a model read with its names is written back
+ * with them and its frames. A name that the reader would not take back as
+ * one token (empty is fine, except for a frame; whitespace, '#', or longer
+ * than MDYN_MODEL_TEXT_NAME_MAX), n_frames outside
+ * 0..MDYN_MODEL_TEXT_FRAMES_MAX, a frame on a joint the model does not
+ * have or a non-finite frame number is MDYN_ERR_BAD_ARG before the first
+ * byte. Otherwise as mdyn_model_text_write.
  */
 int mdyn_model_text_write_named(FILE *out, const mdyn_model *m, const mdyn_model_text_torque *t,
                                 const mdyn_model_text_names *names, const char *comment);
