@@ -242,6 +242,7 @@ int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, 
         bus->retry_us = 20000U;
         bus->sequence_timeout_us = 1000000U;
         bus->use_sync = 1U;
+        bus->status_interval_us = 100000U;
         for (i = 0; i < n; ++i) {
             bus->joint[i].mode = (uint8_t)MDYN_JOINT_DISABLED;
             bus->joint[i].nmt_state = (uint8_t)MDYN_CANOPEN_HB_BOOTUP;
@@ -250,6 +251,9 @@ int mdyn_jointbus_init(mdyn_jointbus *bus, const mdyn_can_joint_config *joints, 
             }
             if (is_cia402(&joints[i]) != 0) {
                 bus->any_cia402 = 1U;
+            }
+            if (is_myact(&joints[i]) != 0) {
+                ++bus->n_myact;
             }
         }
     }
@@ -1797,6 +1801,31 @@ static int service_joint(mdyn_jointbus *bus, int j, uint64_t now_us, int *pendin
     return rc;
 }
 
+/* MyActuator: reads the error status of the next enabled joint when one is
+ * due (one joint per status_interval_us / n_myact, round robin); the reply
+ * faults the joint when it reports an error (myact_transition). */
+static int read_myact_status(mdyn_jointbus *bus, uint64_t now_us)
+{
+    mdyn_can_frame f;
+    int k;
+    int rc = MDYN_OK;
+    if ((bus->n_myact == 0U) || (bus->status_interval_us == 0U) || (now_us < bus->status_due_us)) {
+        return MDYN_OK;
+    }
+    bus->status_due_us = now_us + ((uint64_t)bus->status_interval_us / (uint64_t)bus->n_myact);
+    for (k = 0; k < bus->n; ++k) {
+        const int j = ((int)bus->status_next + k) % bus->n;
+        if ((is_myact(&bus->config[j]) != 0) && (bus->joint[j].mode == (uint8_t)MDYN_JOINT_ENABLED)) {
+            bus->status_next = (uint8_t)((j + 1) % bus->n);
+            if (mdyn_myact_encode_command((uint32_t)bus->config[j].node_id, MDYN_MYACT_CMD_STATUS1, &f) == MDYN_OK) {
+                rc = tx(bus, &f);
+            }
+            break;
+        }
+    }
+    return rc;
+}
+
 int mdyn_jointbus_service(mdyn_jointbus *bus, uint64_t now_us)
 {
     int j;
@@ -1809,6 +1838,7 @@ int mdyn_jointbus_service(mdyn_jointbus *bus, uint64_t now_us)
     for (j = 0; j < bus->n; ++j) {
         rc = first_error(rc, service_joint(bus, j, now_us, &pending, &sent_cia));
     }
+    rc = first_error(rc, read_myact_status(bus, now_us));
     if (bus->verify_ops != NULL) {
         rc = first_error(rc, bus->verify_ops->service(bus, now_us, &pending));
     }

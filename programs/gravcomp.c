@@ -605,7 +605,7 @@ static int open_bus(app *a, const options *o)
  * RPDO and TPDO of the mapping, at most 8 bytes each, and one SYNC per
  * cycle; ODrive: Set_Input_Torque (4) and the encoder estimates (8),
  * assumed once per cycle; Robstride: 8 and 8 with 29-bit IDs; MyActuator:
- * 8 and 8. */
+ * 8 and 8 (its status reads are not per cycle: status_load_s). */
 typedef struct bus_cost {
     unsigned frames;
     unsigned nominal_bits;
@@ -641,6 +641,22 @@ static void bus_cycle_cost(const mdyn_jointbus *bus, bus_cost *c)
     if (cia && bus->use_sync) add_frame(c, 0, 0);
 }
 
+/* The bus time per second of the MyActuator status reads
+ * (mdyn_jointbus.status_interval_us: one request of 8 bytes and its reply
+ * per interval / (MyActuator joints), whatever the control rate), in
+ * seconds per second at bitrate_bps; *per_s the frames per second. */
+static double status_load_s(const mdyn_jointbus *bus, double bitrate_bps, double *per_s)
+{
+    bus_cost c;
+    *per_s = 0.0;
+    if ((bus->n_myact == 0u) || (bus->status_interval_us == 0u)) return 0.0;
+    memset(&c, 0, sizeof c);
+    add_frame(&c, 8, 0);
+    add_frame(&c, 8, 0);
+    *per_s = 2.0 * 1e6 / ((double)bus->status_interval_us / (double)bus->n_myact);
+    return 0.5 * *per_s * (double)c.nominal_bits / bitrate_bps;
+}
+
 /* Bus b's FD data phase rate: the bus file's data_bitrate, else the
  * nominal rate (an upper bound of the time). */
 static double bus_data_bitrate(const app *a, int b, double nominal, int *stated)
@@ -662,7 +678,8 @@ static double bus_cycle_s(const app *a, int b, double bitrate_bps)
 /* The load of a bus at rate_hz in percent of bitrate_bps. */
 static double bus_load_percent(const app *a, int b, double rate_hz, double bitrate_bps)
 {
-    return 100.0 * bus_cycle_s(a, b, bitrate_bps) * rate_hz;
+    double per_s;
+    return 100.0 * (bus_cycle_s(a, b, bitrate_bps) * rate_hz + status_load_s(&a->bus[b], bitrate_bps, &per_s));
 }
 
 /* Bus b's bit rate: the file's, else 1 Mbit/s assumed (*stated 0). */
@@ -690,8 +707,9 @@ static unsigned overloaded_buses(const app *a, double rate_hz)
 static double bus_highest_rate(const app *a, int b)
 {
     int stated;
+    double per_s;
     const double bitrate = bus_bitrate(a, b, &stated);
-    return 0.9 / bus_cycle_s(a, b, bitrate);
+    return (0.9 - status_load_s(&a->bus[b], bitrate, &per_s)) / bus_cycle_s(a, b, bitrate);
 }
 
 /* One line per bus: its load at rate_hz and its highest rate within 90 %;
@@ -727,6 +745,13 @@ static void print_bus_loads(const app *a, double rate_hz)
                    cost.frames, cost.nominal_bits, cost.data_bits, rate_hz, bitrate * 1e-3,
                    stated ? "" : " (assumed: the file states no bitrate)", dbitrate * 1e-3,
                    dstated ? "" : " (assumed: the file states no data_bitrate)", load, bus_highest_rate(a, b));
+        }
+        {
+            double per_s;
+            const double st = status_load_s(&a->bus[b], bitrate, &per_s);
+            if (per_s > 0.0)
+                printf("  with the MyActuator status reads: %.0f frames/s, %.2f %% of the bus, in the load above\n",
+                       per_s, 100.0 * st);
         }
         if ((b == 0) || (bus_highest_rate(a, b) < highest)) highest = bus_highest_rate(a, b);
     }

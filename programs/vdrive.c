@@ -540,7 +540,7 @@ static int robstride_encode_feedback(const mdyn_vdrive *d, int j, const reply_st
     memset(&fb, 0, sizeof fb);
     fb.motor_id = (uint8_t)(d->cfg.first_id + (uint32_t)j);
     fb.host_id = (uint8_t)js->reply_id;
-    fb.faults = (uint8_t)((js->fault != 0U) ? MDYN_RS_FAULT_OVERCURRENT : 0U);
+    fb.faults = (uint8_t)((js->fault != 0U) ? MDYN_RS_FAULT_OVERTEMPERATURE : 0U);
     fb.mode = (uint8_t)(((js->enabled != 0U) && (s->copy == 0)) ? MDYN_RS_MODE_RUN : MDYN_RS_MODE_RESET);
     fb.temp_decidegc = (uint16_t)(10U * (uint32_t)js->temperature);
     fb.p = mdyn_real_from_double(s->q);
@@ -855,7 +855,17 @@ int mdyn_vdrive_drive_fault(mdyn_vdrive *d, int j, uint64_t now_us)
     } else if (d->proto->frame == myact_frame) {
         js->myact_errors = (uint16_t)MDYN_VDRIVE_MYACT_OVERCURRENT;
     } else if ((d->proto->frame == robstride_frame) && (deaf(d, j) == 0)) {
-        robstride_feedback(d, j); /* the fault bit, at once */
+        /* the fault report (type 21), at once; the feedback frames that
+         * follow carry the fault bit */
+        mdyn_rs_fault fl;
+        mdyn_can_frame out;
+        fl.motor_id = (uint8_t)(d->cfg.first_id + (uint32_t)j);
+        fl.host_id = (uint8_t)js->reply_id;
+        fl.fault = MDYN_VDRIVE_RS_FAULT_WORD;
+        fl.warning = 0U;
+        if (mdyn_robstride_encode_fault(&fl, &out) == MDYN_OK) {
+            vd_send_joint(d, j, &out);
+        }
     } else {
         /* MIT, Damiao: the replies show it (Damiao's state nibble) */
     }

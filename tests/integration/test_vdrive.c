@@ -455,6 +455,8 @@ static void test_drive_fault(void **state)
 {
     mdyn_can_frame f;
     mdyn_real tau[3] = {MDYN_REAL_C(3.0), MDYN_REAL_C(3.0), MDYN_REAL_C(3.0)};
+    int before;
+    int k;
     (void)state;
     /* Damiao: state nibble 0xA; FC does not clear, FB does */
     setup_drives("mit-damiao");
@@ -533,16 +535,24 @@ static void test_drive_fault(void **state)
     assert_int_equal(mdyn_vdrive_drive_fault(NULL, 0, 0), MDYN_ERR_NULL);
     assert_int_equal(mdyn_vdrive_drive_fault(&drives, 3, 0), MDYN_ERR_BAD_INDEX);
 
-    /* Robstride: fault bit overcurrent, reset mode; enable (type 3) refused
-     * until a stop with byte 0 = 1; the bus's enable from a fault sends it */
+    /* Robstride: a fault report (type 21) at once, which alone faults the
+     * joint; then the over-temperature bit in the feedback, reset mode;
+     * enable (type 3) refused until a stop with byte 0 = 1; the bus's
+     * enable from a fault sends it */
     setup_drives("robstride");
     gc.config.reenable_interval_us = 0u;
     assert_true(enable_all() > 0);
     (void)hold(0.35); /* past the release */
+    before = tt.rx_tail;
     assert_int_equal(mdyn_vdrive_drive_fault(&drives, 1, tt.now), MDYN_OK);
-    cycle(0);
+    assert_int_equal(tt.rx_tail - before, 1);
+    assert_int_equal(tt.rx[before % TEST_TRANSPORT_QUEUE].id >> 24, MDYN_RS_TYPE_FAULT);
+    assert_int_equal(mdyn_jointbus_poll(&bus, 0, 16), 1);
     assert_int_equal(bus.joint[1].mode, MDYN_JOINT_FAULT);
-    assert_int_equal(bus.joint[1].drive_error, MDYN_RS_FAULT_OVERCURRENT);
+    assert_int_equal(bus.joint[1].drive_error, MDYN_VDRIVE_RS_FAULT_WORD);
+    (void)mdyn_jointbus_send_torques(&bus, tau);
+    cycle(0);
+    assert_int_equal(bus.joint[1].drive_error, MDYN_RS_FAULT_OVERTEMPERATURE);
     assert_int_equal(mdyn_robstride_encode_request(MDYN_RS_TYPE_ENABLE, 0, 2, 0, &f), MDYN_OK);
     assert_int_equal(tt.iface.send(tt.iface.ctx, &f), MDYN_OK);
     cycle(0);
@@ -556,8 +566,9 @@ static void test_drive_fault(void **state)
     cycle(0);
     assert_true(fabs(TD(sim.tau[1]) - 3.0) < 0.01);
 
-    /* MyActuator: error flag 0x0010 in status 1 (the enable sequence reads
-     * it: refused), no torque; the shutdown (0x80) clears it */
+    /* MyActuator: error flag 0x0010 in status 1, no torque, while its
+     * torque replies look as before; the bus's status reads (every 100 ms)
+     * find it within 100 ms; the shutdown (0x80) clears it */
     setup_drives("myactuator");
     gc.config.reenable_interval_us = 0u;
     assert_true(enable_all() > 0);
@@ -568,9 +579,10 @@ static void test_drive_fault(void **state)
     cycle(0);
     assert_int_equal(drives.joint[2].enabled, 0);
     assert_true(mdyn_eq(sim.tau[2], MDYN_REAL_C(0.0)));
-    assert_int_equal(mdyn_myact_encode_command(3, MDYN_MYACT_CMD_STATUS1, &f), MDYN_OK);
-    assert_int_equal(tt.iface.send(tt.iface.ctx, &f), MDYN_OK);
-    cycle(0);
+    for (k = 0; (k < 101) && (bus.joint[2].mode == (uint8_t)MDYN_JOINT_ENABLED); ++k) {
+        (void)mdyn_jointbus_send_torques(&bus, tau);
+        cycle(0);
+    }
     assert_int_equal(bus.joint[2].mode, MDYN_JOINT_FAULT);
     assert_int_equal(bus.joint[2].drive_error, MDYN_VDRIVE_MYACT_OVERCURRENT);
     assert_int_equal(mdyn_myact_encode_command(3, MDYN_MYACT_CMD_SHUTDOWN, &f), MDYN_OK);

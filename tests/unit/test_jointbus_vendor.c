@@ -13,6 +13,7 @@
 #include <setjmp.h>
 #include <math.h>
 #include <string.h>
+#include <stdlib.h>
 #include <cmocka.h>
 
 #include "mdyn/mdyn_jointbus.h"
@@ -527,6 +528,85 @@ static void test_myact_sequence(void **state)
     run_until(&bus, &tt, &t, 0, MDYN_JOINT_ENABLED, 5);
 }
 
+/* Two RMDs on one bus: each answers its own requests. */
+static void rmd_pair_on_send(void *peer, const mdyn_can_frame *f, test_transport *tt)
+{
+    rmd *m = peer;
+    rmd_on_send(&m[0], f, tt);
+    rmd_on_send(&m[1], f, tt);
+}
+
+/* A drive that faults while enabled: its torque replies carry no error, so
+ * only the status reads of mdyn_jointbus_service (every status_interval_us,
+ * 100 ms by default) can see it. Two RMDs: each read every 100 ms, one
+ * joint per 50 ms. The error is seen at the next read of the joint, within
+ * 100 ms (plus the 1 ms cycle); with status_interval_us = 0 never. */
+static void test_myact_fault_while_enabled(void **state)
+{
+    static test_transport tt;
+    static mdyn_jointbus bus;
+    mdyn_can_joint_config c[2];
+    rmd m[2];
+    uint64_t t = 1000;
+    uint64_t t_error;
+    int reads;
+    int k;
+    (void)state;
+    test_transport_init(&tt);
+    c[0] = joint(MDYN_CAN_PROTO_MYACTUATOR, 1);
+    c[1] = joint(MDYN_CAN_PROTO_MYACTUATOR, 2);
+    memset(m, 0, sizeof m);
+    m[0].id = 1;
+    m[1].id = 2;
+    test_transport_set_peer(&tt, rmd_pair_on_send, m);
+    assert_int_equal(mdyn_jointbus_init(&bus, c, 2, &tt.iface), MDYN_OK);
+    assert_int_equal(bus.status_interval_us, 100000);
+    assert_int_equal(mdyn_jointbus_enable(&bus, -1, t), MDYN_OK);
+    run_until(&bus, &tt, &t, 0, MDYN_JOINT_ENABLED, 5);
+    run_until(&bus, &tt, &t, 1, MDYN_JOINT_ENABLED, 5);
+    m[0].n_status = 0;
+    m[1].n_status = 0;
+    /* 1 s of 1 kHz cycles: 10 reads of each joint (+-1 for the phase) */
+    for (k = 0; k < 1000; ++k) {
+        tt.now = t;
+        assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[2]){TR(0.5), TR(0.5)}), MDYN_OK);
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
+        assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
+        t += 1000U;
+    }
+    assert_true(abs(m[0].n_status - 10) <= 1);
+    assert_true(abs(m[1].n_status - 10) <= 1);
+    assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
+    /* joint 1's drive reports an over-current: FAULT within one interval */
+    m[1].errors = 0x0004;
+    t_error = t;
+    for (k = 0; (k < 200) && (bus.joint[1].mode == (uint8_t)MDYN_JOINT_ENABLED); ++k) {
+        tt.now = t;
+        assert_int_equal(mdyn_jointbus_send_torques(&bus, (const mdyn_real[2]){TR(0.5), TR(0.5)}), MDYN_OK);
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
+        assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
+        t += 1000U;
+    }
+    assert_int_equal(bus.joint[1].mode, MDYN_JOINT_FAULT);
+    assert_true(t - t_error <= 101000U);
+    assert_int_equal(bus.joint[1].drive_error, 4);
+    assert_int_equal(bus.counters.drive_faults, 1);
+    assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
+    /* reads off: joint 0's error goes unseen (the documented trade) */
+    bus.status_interval_us = 0U;
+    reads = m[0].n_status;
+    m[0].errors = 0x0004;
+    for (k = 0; k < 300; ++k) {
+        tt.now = t;
+        assert_int_equal(mdyn_jointbus_send_torque(&bus, 0, TR(0.5)), MDYN_OK);
+        assert_true(mdyn_jointbus_service(&bus, t) >= 0);
+        assert_true(mdyn_jointbus_poll(&bus, 0, 16) >= 0);
+        t += 1000U;
+    }
+    assert_int_equal(m[0].n_status, reads);
+    assert_int_equal(bus.joint[0].mode, MDYN_JOINT_ENABLED);
+}
+
 /* A mixed bus: Robstride, MyActuator and MIT joints side by side, each
  * frame to its joint. */
 static void test_mixed(void **state)
@@ -565,7 +645,7 @@ int main(void)
         cmocka_unit_test(test_rs_config),    cmocka_unit_test(test_rs_bus),
         cmocka_unit_test(test_rs_sequence),  cmocka_unit_test(test_myact_config),
         cmocka_unit_test(test_myact_bus),    cmocka_unit_test(test_myact_sequence),
-        cmocka_unit_test(test_mixed),
+        cmocka_unit_test(test_myact_fault_while_enabled), cmocka_unit_test(test_mixed),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

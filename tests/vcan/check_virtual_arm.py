@@ -267,6 +267,76 @@ def faults_odrive(out):
           "heartbeats (error, state) seen %s, last %s" % (sorted(set(hb2)), hb2[-1:]))
 
 
+# A drive fault reaches gravcomp's safe state within: Robstride (a fault
+# report at once) one cycle, MyActuator one status interval (100 ms); plus,
+# for both, 50 ms for the VM's scheduling of two processes (stated here, not
+# hidden: the latency measured is printed).
+RS_LATENCY = 0.050
+MYACT_LATENCY = 0.100 + 0.050
+FAULT_DRIVE = 0x08   # MDYN_GRAVCOMP_FAULT_DRIVE
+
+
+def fault_reaches_gravcomp(name, evs, ctl, joint, limit):
+    """gravcomp logs a drive fault of `joint` after the arm's drive_fault,
+    within `limit` s, and none before it (both logs CLOCK_MONOTONIC)."""
+    fault = first(evs, "drive_fault", joint)
+    rel = first(evs, "release")
+    if fault is None or rel is None:
+        check(name + ": gravcomp sees the drive fault", False, "no drive_fault or release event of the arm")
+        return None
+    t_f = int(fault["t_us"])
+    early = [e for e in ctl if e["event"] == "fault" and int(rel["t_us"]) < int(e["t_us"]) < t_f]
+    check(name + ": gravcomp reports no fault between the release and drive_fault", not early,
+          "%d fault events" % len(early))
+    seen = [e for e in ctl if e["event"] == "fault" and int(e["t_us"]) >= t_f and int(e["reason"], 16) & FAULT_DRIVE
+            and (int(e["joints"], 16) >> joint) & 1]
+    lat = (int(seen[0]["t_us"]) - t_f) / 1e6 if seen else float("nan")
+    check(name + ": gravcomp enters the safe state for a drive fault of joint %d within %.0f ms of drive_fault"
+          % (joint, limit * 1e3), bool(seen) and lat <= limit,
+          ("after %.1f ms (reason %s, joints %s)" % (lat * 1e3, seen[0]["reason"], seen[0]["joints"])) if seen
+          else "no such fault event")
+    return t_f
+
+
+def faults_robstride(out):
+    name = "faults-robstride"
+    evs = events(os.path.join(out, name + "-arm-events.csv"))
+    ctl = events(os.path.join(out, name + "-ctl-events.csv"))
+    check(name + ": event drive_fault of joint 1", first(evs, "drive_fault", 1) is not None, "")
+    # type 21 << 24 | motor 2 << 8 | host 0; fault word bytes 0-3 LE
+    frames = candump(os.path.join(out, name + ".log"))
+    reports = [f for f in frames if f[1] == (21 << 24 | 2 << 8) and len(f[2]) == 8]
+    words = [int.from_bytes(f[2][0:4], "little") for f in reports]
+    check(name + ": --drive-fault 1:0.6: motor 2 sends a fault report (type 21, ID 0x15000200), fault word 1",
+          words == [1], "%d reports, fault words %s" % (len(reports), words))
+    fb = [(f[1] >> 16) & 0x3F for f in frames if (f[1] >> 24) == 2 and ((f[1] >> 8) & 0xFF) == 2]
+    check(name + ": motor 2's feedback then carries fault bit over-temperature (0x04)",
+          bool(fb) and fb[-1] == 0x04 and 0 in fb, "fault bits seen %s, last %s" % (sorted(set(fb)), fb[-1:]))
+    fault_reaches_gravcomp(name, evs, ctl, 1, RS_LATENCY)
+
+
+def faults_myactuator(out):
+    name = "faults-myactuator"
+    evs = events(os.path.join(out, name + "-arm-events.csv"))
+    ctl = events(os.path.join(out, name + "-ctl-events.csv"))
+    check(name + ": event drive_fault of joint 2", first(evs, "drive_fault", 2) is not None, "")
+    t_f = fault_reaches_gravcomp(name, evs, ctl, 2, MYACT_LATENCY)
+    rel = first(evs, "release")
+    if t_f is None or rel is None:
+        return
+    # candump's times are the host's wall clock, the events' CLOCK_MONOTONIC:
+    # the status reads are counted by their spacing, not against the events
+    frames = candump(os.path.join(out, name + ".log"))
+    reads = [f[0] for f in frames if f[1] == 0x143 and len(f[2]) == 8 and f[2][0] == 0x9A]
+    gaps = sorted(b - a for a, b in zip(reads, reads[1:]))
+    med = gaps[len(gaps) // 2] if gaps else float("nan")
+    check(name + ": gravcomp reads motor 3's status 1 (0x9A on 0x143) about every 100 ms while enabled",
+          len(reads) >= 5 and 0.08 <= med <= 0.12, "%d reads, median spacing %.1f ms" % (len(reads), med * 1e3))
+    errs = [int.from_bytes(f[2][6:8], "little") for f in frames if f[1] == 0x243 and len(f[2]) == 8 and f[2][0] == 0x9A]
+    check(name + ": --drive-fault 2:0.6: motor 3's status 1 replies go from no error to error flags 0x0010",
+          bool(errs) and errs[0] == 0 and 0x0010 in errs, "error flags seen %s" % sorted(set(errs)))
+
+
 def main():
     out = sys.argv[1]
     for p in ("mit", "mit-damiao", "cia402", "odrive", "robstride", "myactuator"):
@@ -276,6 +346,8 @@ def main():
     faults_damiao(out)
     faults_cia402(out)
     faults_odrive(out)
+    faults_robstride(out)
+    faults_myactuator(out)
     print("check_virtual_arm: %s%s" % ("all criteria met" if not failures else "FAILED: " + ", ".join(failures),
                                        ("; %d skipped: %s" % (len(skips), ", ".join(skips))) if skips else ""))
     return 1 if failures else 0

@@ -8,8 +8,10 @@
 #     another TMAX (--damiao-range) is refused by gravcomp's range check,
 #     with the message naming the joint and both ranges;
 #  2. each fault option of virtual_arm produces its fault, seen in its CSV and
-#     events and in a candump capture of the bus (not yet that gravcomp
-#     handles it).
+#     events and in a candump capture of the bus; for the Robstride and
+#     MyActuator drive faults also that gravcomp sees them and goes safe
+#     (its handling of the others: tests/vcan/program_recovery.sh and the
+#     jointbus vcan tests).
 # The criteria are in tests/vcan/check_virtual_arm.py, each named by the
 # events it uses. Usage: tests/vcan/check_virtual_arm.sh BUILD_DIR OUTDIR
 set -u
@@ -148,6 +150,11 @@ run faults-cia402 cia402 2.0 "--power-on 1.5 --estop 0.6:1.0" "$no_recovery" || 
 # safe command meanwhile: a watchdog of 10 s here, so that the drive fault
 # is the only error of node 1 (the watchdog is tested in test_vdrive).
 run faults-odrive odrive 1.2 "--reply-id 2:20 --drive-fault 1:0.6 --watchdog-ms 10000" "$no_recovery" || status=1
+# Drive faults that gravcomp must see and answer with the safe state: a
+# Robstride fault report (type 21), and a MyActuator error that only its
+# status reads (0x9A, every 100 ms) show, its torque replies being as before.
+run faults-robstride robstride 1.2 "--motor rs03 --drive-fault 1:0.6" "$no_recovery --allow-overload" || status=1
+run faults-myactuator myactuator 1.2 "--drive-fault 2:0.6" "$no_recovery" || status=1
 echo "check_virtual_arm: runs took $(( $(date +%s) - s0 )) s"
 python3 tests/vcan/check_virtual_arm.py "$out" || status=1
 exit $status

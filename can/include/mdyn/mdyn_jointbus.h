@@ -284,10 +284,20 @@ typedef struct mdyn_jointbus {
     uint32_t retry_us;            /* re-send interval of the sequences, default 20000 */
     uint32_t sequence_timeout_us; /* default 1000000 */
     uint8_t use_sync;             /* 1 (default): SYNC after CiA 402 RPDOs */
+    /* MyActuator: how often each enabled joint's error status (status 1,
+     * 0x9A) is read, default 100000. Its torque replies carry no error, so
+     * without this read a drive that faults while enabled (and stops
+     * producing torque) would look healthy. The reads are spread: one joint
+     * per status_interval_us / (MyActuator joints) in mdyn_jointbus_service.
+     * 0: never (errors are then seen only while enabling). */
+    uint32_t status_interval_us;
     /* internal: the joint whose reply is expected next (replies come in
      * the order of the commands): tried before the search by ID */
     uint8_t rx_hint;
     uint8_t any_cia402; /* internal: 1 when a joint is CiA 402 (SYNC after the RPDOs) */
+    uint8_t n_myact;     /* internal: MyActuator joints (their status reads) */
+    uint8_t status_next; /* internal: the joint whose status is read next */
+    uint64_t status_due_us; /* internal: when the next status read is due */
     mdyn_joint_state joint[MDYN_JOINTBUS_MAX_JOINTS];
     mdyn_jointbus_counters counters;
     mdyn_jointbus_seq seq[MDYN_JOINTBUS_MAX_JOINTS]; /* internal */
@@ -456,7 +466,9 @@ int mdyn_jointbus_disable(mdyn_jointbus *bus, int j, uint64_t now_us);
  * (CiA 402) or when retry_us has passed; times sequences out; marks an
  * enabled joint whose feedback is stale MDYN_JOINT_LOST. Never blocks
  * beyond the transport's send; serves the range checks the same way
- * (mdyn_jointbus_verify_start). Returns the number of joints still enabling
+ * (mdyn_jointbus_verify_start) and reads the error status of enabled
+ * MyActuator joints (status_interval_us; one frame at most per call). Call it
+ * every cycle. Returns the number of joints still enabling
  * or disabling, plus those whose range check runs (>= 0), or the first transport failure (counted; the other
  * joints are still served); MDYN_ERR_NULL. O(n).
  */

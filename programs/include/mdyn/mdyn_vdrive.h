@@ -29,8 +29,10 @@
  *                 operation control (type 1), enable (3), stop (4) and set
  *                 zero (6, not simulated: the encoder keeps its zero);
  *                 mode 2 (run) while enabled, 0 (reset) otherwise; a drive
- *                 fault sets fault bit MDYN_RS_FAULT_OVERCURRENT and leaves
- *                 run mode until a stop with byte 0 = 1 (clear faults);
+ *                 fault is an over-temperature: a fault report (type 21,
+ *                 fault word MDYN_VDRIVE_RS_FAULT_WORD) at once, then fault
+ *                 bit MDYN_RS_FAULT_OVERTEMPERATURE in every feedback, out
+ *                 of run mode until a stop with byte 0 = 1 (clear faults);
  *                 temperature in 0.1 deg C; the watchdog as MIT.
  *   "myactuator"  MyActuator RMD-X V3 (mdyn_can_myactuator.h): requests on
  *                 0x140 + motor ID (first_id + j, 1..32), replies on
@@ -110,6 +112,9 @@
 /* MyActuator status 1 error flag of a drive fault: over current (MyActuator
  * V3 protocol, 0x9A; 2b-t/myactuator_rmd actuator_state/error_code.hpp). */
 #define MDYN_VDRIVE_MYACT_OVERCURRENT 0x0010u
+/* Robstride: the fault word of the type 21 report, bit 0 = motor
+ * over-temperature (CyberGear manual 4.1.10, as test_can_robstride) */
+#define MDYN_VDRIVE_RS_FAULT_WORD 0x00000001u
 
 typedef struct mdyn_vdrive mdyn_vdrive;
 
