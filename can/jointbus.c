@@ -1393,6 +1393,116 @@ int mdyn_jointbus_send_torque(mdyn_jointbus *bus, int j, mdyn_real tau)
     return send_torque(bus, j, tau, 0);
 }
 
+int mdyn_jointbus_has_hold(const mdyn_jointbus *bus, int j)
+{
+    const mdyn_can_joint_config *c;
+    if ((bus == NULL) || (bus->config == NULL) || (j < 0) || (j >= bus->n)) {
+        return 0;
+    }
+    c = &bus->config[j];
+    return (((is_mit(c) != 0) || (is_robstride(c) != 0)) && (c->position_per_turn == 0U) &&
+            (c->velocity_per_turn == 0U))
+               ? 1
+               : 0;
+}
+
+/* The hold command in the motor's units; MDYN_OK or the refusal. */
+static int hold_command(const mdyn_can_joint_config *c, const mdyn_joint_hold *h, mdyn_mit_command *m,
+                        int *clamped)
+{
+    /* ks g^2: the joint's torque per motor torque times the motor's
+     * angle per joint angle (d^2 = 1) */
+    const mdyn_real g2 = mdyn_mul(mdyn_mul(c->gear_ratio, c->gear_ratio), c->torque_scale);
+    const mdyn_real inv = mdyn_recip(g2);
+    int rc = mdyn_can_joint_position_from_si(c, h->q, &m->p);
+    if (rc == MDYN_OK) {
+        rc = mdyn_can_joint_velocity_from_si(c, h->qd, &m->v);
+    }
+    if (rc == MDYN_OK) {
+        rc = mdyn_can_joint_torque_command(c, h->tau, &m->t, clamped);
+    }
+    if (rc == MDYN_OK) {
+        m->kp = mdyn_mul(mdyn_mul(h->kp, c->position_scale), inv);
+        m->kd = mdyn_mul(mdyn_mul(h->kd, c->velocity_scale), inv);
+        if ((mdyn_isfinite(m->kp) == 0) || (mdyn_isfinite(m->kd) == 0)) {
+            rc = MDYN_ERR_NONFINITE_TAU;
+        }
+    } else {
+        rc = MDYN_ERR_NONFINITE_TAU; /* a finite field that does not convert: no frame */
+    }
+    return rc;
+}
+
+/* 0 when a hold command has a number that is not finite or a negative gain
+ * (*bad_arg set for the gain). */
+static int hold_ok(const mdyn_joint_hold *h, int *bad_arg)
+{
+    if ((mdyn_isfinite(h->q) == 0) || (mdyn_isfinite(h->qd) == 0) || (mdyn_isfinite(h->kp) == 0) ||
+        (mdyn_isfinite(h->kd) == 0) || (mdyn_isfinite(h->tau) == 0)) {
+        return 0;
+    }
+    if (mdyn_lt(h->kp, MDYN_REAL_C(0.0)) || mdyn_lt(h->kd, MDYN_REAL_C(0.0))) {
+        *bad_arg = 1;
+        return 0;
+    }
+    return 1;
+}
+
+/* The hold of joint j (which has a drive-side PD), its numbers checked. */
+static int send_checked_hold(mdyn_jointbus *bus, int j, const mdyn_joint_hold *h)
+{
+    const mdyn_can_joint_config *c = &bus->config[j];
+    mdyn_mit_command m;
+    mdyn_can_frame f;
+    uint32_t mask = 0U;
+    int clamped = 0;
+    int rc;
+    if (mit_enabling(bus, j) != 0) {
+        return MDYN_OK;
+    }
+    rc = hold_command(c, h, &m, &clamped);
+    if (rc != MDYN_OK) {
+        ++bus->counters.nonfinite_commands;
+        return rc;
+    }
+    if (is_robstride(c) != 0) {
+        rc = mdyn_robstride_encode_operation(&c->mit_range, (uint32_t)c->node_id, &m, &f, &mask);
+    } else {
+        note_sent(bus, j);
+        rc = mdyn_mit_encode_command(&c->mit_range, (uint32_t)c->node_id, &m, &f, &mask);
+    }
+    if ((mask != 0U) || (clamped != 0)) {
+        ++bus->counters.clamped_commands;
+    }
+    if (rc == MDYN_OK) {
+        mit_kind(c, &f);
+        rc = tx(bus, &f);
+    }
+    return rc;
+}
+
+int mdyn_jointbus_send_hold(mdyn_jointbus *bus, int j, const mdyn_joint_hold *h)
+{
+    int bad_arg = 0;
+    if ((bus == NULL) || (bus->config == NULL) || (h == NULL)) {
+        return MDYN_ERR_NULL;
+    }
+    if ((j < 0) || (j >= bus->n)) {
+        return MDYN_ERR_BAD_INDEX;
+    }
+    if (mdyn_jointbus_has_hold(bus, j) == 0) {
+        return MDYN_ERR_UNSUPPORTED;
+    }
+    if (hold_ok(h, &bad_arg) == 0) {
+        if (bad_arg != 0) {
+            return MDYN_ERR_BAD_ARG;
+        }
+        ++bus->counters.nonfinite_commands;
+        return MDYN_ERR_NONFINITE_TAU;
+    }
+    return send_checked_hold(bus, j, h);
+}
+
 /* 1 when a joint is CiA 402: found by init (the configuration does not
  * change afterwards). 0 when CiA 402 is compiled out, so that an MIT-only
  * image links no SYNC encoder (tests/firmware/check-mit-only.sh). */
@@ -1435,6 +1545,53 @@ int mdyn_jointbus_send_torques(mdyn_jointbus *bus, const mdyn_real *tau)
     }
     for (j = 0; j < bus->n; ++j) {
         rc = first_error(rc, send_torque(bus, j, tau[j], 0));
+    }
+    if ((bus->use_sync != 0U) && (any_cia402(bus) != 0)) {
+        rc = first_error(rc, send_sync(bus));
+    }
+    return rc;
+}
+
+/* 1 when joint j of a send_holds cycle gets its hold command. */
+static int holds_joint(const mdyn_jointbus *bus, int j, uint32_t hold_mask)
+{
+    return ((j < 32) && (((hold_mask >> (uint32_t)j) & 1U) != 0U) && (mdyn_jointbus_has_hold(bus, j) != 0)) ? 1 : 0;
+}
+
+int mdyn_jointbus_send_holds(mdyn_jointbus *bus, const mdyn_real *tau, const mdyn_joint_hold *hold,
+                             uint32_t hold_mask)
+{
+    int j;
+    int rc = MDYN_OK;
+    int bad = 0;
+    int bad_arg = 0;
+    if ((bus == NULL) || (tau == NULL) || (bus->config == NULL) || ((hold == NULL) && (hold_mask != 0U))) {
+        return MDYN_ERR_NULL;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        if (holds_joint(bus, j, hold_mask) != 0) {
+            if (hold_ok(&hold[j], &bad_arg) == 0) {
+                bad = 1;
+            }
+        } else if (mdyn_isfinite(tau[j]) == 0) {
+            bad = 1;
+        } else {
+            /* a torque, finite */
+        }
+    }
+    if (bad_arg != 0) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    if (bad != 0) {
+        ++bus->counters.nonfinite_commands;
+        return MDYN_ERR_NONFINITE_TAU;
+    }
+    for (j = 0; j < bus->n; ++j) {
+        if (holds_joint(bus, j, hold_mask) != 0) {
+            rc = first_error(rc, send_checked_hold(bus, j, &hold[j]));
+        } else {
+            rc = first_error(rc, send_torque(bus, j, tau[j], 0));
+        }
     }
     if ((bus->use_sync != 0U) && (any_cia402(bus) != 0)) {
         rc = first_error(rc, send_sync(bus));

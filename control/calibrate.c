@@ -79,6 +79,7 @@ int mdyn_calib_config_default(mdyn_calib_config *cfg, const mdyn_model *model)
     cfg->reference = -1;
     cfg->safe_damping = ZERO;
     cfg->scale_min_torque = MDYN_REAL_C(3.0);
+    cfg->drive_pd = 0U;
     return MDYN_OK;
 }
 
@@ -106,7 +107,7 @@ static int check_config(const mdyn_calib_config *cfg, int n)
         }
     }
     if ((cfg->average_us == 0U) || (cfg->settle_timeout_us <= cfg->settle_us) || (cfg->reference < -1) ||
-        (cfg->reference >= n)) {
+        (cfg->reference >= n) || (cfg->drive_pd > 1U)) {
         return MDYN_ERR_BAD_ARG;
     }
     return MDYN_OK;
@@ -539,9 +540,16 @@ static int command(mdyn_calib *cal, uint64_t now_us, const mdyn_real *q, const m
     }
     reference_at(cal, now_us, q_ref, qd_ref);
     cal->clamped_last = 0U;
+    cal->clamped_mask = 0U;
     for (j = 0; j < cal->n; ++j) {
         const mdyn_real lim = cal->cfg.torque_limit[j];
-        mdyn_real t = mdyn_madd(tau_cmd[j], cal->cfg.kp[j], mdyn_sub(q_ref[j], q[j]));
+        mdyn_real t;
+        cal->hold[j].q = q_ref[j];
+        cal->hold[j].qd = qd_ref[j];
+        cal->hold[j].kp = cal->cfg.kp[j];
+        cal->hold[j].kd = cal->cfg.kd[j];
+        cal->hold[j].tau = tau_cmd[j];
+        t = mdyn_madd(tau_cmd[j], cal->cfg.kp[j], mdyn_sub(q_ref[j], q[j]));
         t = mdyn_madd(t, cal->cfg.kd[j], mdyn_sub(qd_ref[j], qd[j]));
         if (mdyn_isfinite(t) == 0) {
             return MDYN_ERR_NONFINITE_RESULT;
@@ -550,6 +558,9 @@ static int command(mdyn_calib *cal, uint64_t now_us, const mdyn_real *q, const m
             t = mdyn_gt(t, ZERO) ? lim : mdyn_neg(lim);
             ++cal->clamped;
             cal->clamped_last = 1U;
+            if (j < 32) {
+                cal->clamped_mask |= (uint32_t)1U << (uint32_t)j;
+            }
         }
         tau_cmd[j] = t;
     }
@@ -626,61 +637,135 @@ int mdyn_calib_step(mdyn_calib *cal, uint64_t now_us, const mdyn_real *q, const 
     return calib_step(cal, now_us, q, qd, tau_meas, tau_cmd);
 }
 
-/* The faults mdyn_gravcomp checks, as MDYN_CALIB_FAULT_* bits. */
-static uint32_t bus_faults(mdyn_calib *cal, const mdyn_jointbus *bus, uint64_t now_us)
+/* The faults mdyn_gravcomp checks, as MDYN_CALIB_FAULT_* bits, over every
+ * bus (their joints, bus after bus, are the model's). */
+static uint32_t bus_faults(mdyn_calib *cal, const mdyn_jointbus *buses, int n_buses, uint64_t now_us)
 {
     uint32_t fault = 0U;
     uint32_t joints = 0U;
-    const uint32_t stale = mdyn_jointbus_stale_mask(bus, now_us);
-    int j;
-    for (j = 0; j < cal->n; ++j) {
-        const uint8_t mode = bus->joint[j].mode;
-        const uint32_t bit = (j < 32) ? ((uint32_t)1U << (uint32_t)j) : 0U;
-        if (mode == MDYN_JOINT_FAULT) {
-            fault |= MDYN_CALIB_FAULT_DRIVE;
-            joints |= bit;
-        } else if (((stale & bit) != 0U) || (mode != MDYN_JOINT_ENABLED)) {
-            fault |= MDYN_CALIB_FAULT_STALE;
-            joints |= bit;
-        } else {
-            /* fresh and enabled */
+    uint32_t bus_off = 0U;
+    int first = 0;
+    int b;
+    for (b = 0; b < n_buses; ++b) {
+        const mdyn_jointbus *bus = &buses[b];
+        const uint32_t stale = mdyn_jointbus_stale_mask(bus, now_us);
+        int k;
+        for (k = 0; k < bus->n; ++k) {
+            const int j = first + k;
+            const uint8_t mode = bus->joint[k].mode;
+            const uint32_t bit = (j < 32) ? ((uint32_t)1U << (uint32_t)j) : 0U;
+            const uint32_t own = (k < 32) ? ((uint32_t)1U << (uint32_t)k) : 0U;
+            if (mode == MDYN_JOINT_FAULT) {
+                fault |= MDYN_CALIB_FAULT_DRIVE;
+                joints |= bit;
+            } else if (((stale & own) != 0U) || (mode != MDYN_JOINT_ENABLED)) {
+                fault |= MDYN_CALIB_FAULT_STALE;
+                joints |= bit;
+            } else {
+                /* fresh and enabled */
+            }
         }
+        bus_off += bus->counters.bus_off;
+        first += bus->n;
     }
-    if (bus->counters.bus_off != cal->bus_off_seen) {
+    /* the counters only grow: their sum moves when any one does */
+    if (bus_off != cal->bus_off_seen) {
         fault |= MDYN_CALIB_FAULT_BUS_OFF;
     }
     cal->fault_joints = joints;
     return fault;
 }
 
-int mdyn_calib_step_bus(mdyn_calib *cal, mdyn_jointbus *bus, uint64_t now_us)
+/* The buses' bus-off counters, summed (bus_faults' reference). */
+static uint32_t calib_bus_off_sum(const mdyn_jointbus *buses, int n_buses)
+{
+    uint32_t sum = 0U;
+    int b;
+    for (b = 0; b < n_buses; ++b) {
+        sum += buses[b].counters.bus_off;
+    }
+    return sum;
+}
+
+/* Reads every bus into q, qd, tau (model order); the reported torque where
+ * the protocol has one, else the last command. MDYN_OK or the first
+ * failure (nothing then is sent). */
+static int read_buses(const mdyn_calib *cal, const mdyn_jointbus *buses, int n_buses, mdyn_real *q, mdyn_real *qd,
+                      mdyn_real *tau)
+{
+    int first = 0;
+    int b;
+    for (b = 0; b < n_buses; ++b) {
+        const mdyn_jointbus *bus = &buses[b];
+        int k;
+        const int rc = mdyn_jointbus_read(bus, &q[first], &qd[first], &tau[first]);
+        if (rc != MDYN_OK) {
+            return rc;
+        }
+        for (k = 0; k < bus->n; ++k) {
+            if ((bus->joint[k].have & MDYN_JOINT_HAVE_TORQUE) == 0U) {
+                tau[first + k] = cal->tau_cmd[first + k];
+            }
+        }
+        first += bus->n;
+    }
+    return MDYN_OK;
+}
+
+/* The commands of bus `bus`, whose joint 0 is the model's joint `first`:
+ * torques, or with cfg.drive_pd the hold commands of the drives that take
+ * them, except for a joint whose command was clamped this cycle. */
+static int send_commands(const mdyn_calib *cal, mdyn_jointbus *bus, int first, const mdyn_real *cmd)
+{
+    uint32_t mask = 0U;
+    int k;
+    if (cal->cfg.drive_pd == 0U) {
+        return mdyn_jointbus_send_torques(bus, &cmd[first]);
+    }
+    for (k = 0; (k < bus->n) && (k < 32); ++k) {
+        const int j = first + k;
+        const uint32_t clamped = (j < 32) ? ((cal->clamped_mask >> (uint32_t)j) & 1U) : 1U;
+        if ((clamped == 0U) && (mdyn_jointbus_has_hold(bus, k) != 0)) {
+            mask |= (uint32_t)1U << (uint32_t)k;
+        }
+    }
+    /* the bus's joints are the model's first .. first + n - 1 (sizes
+     * checked by the caller): their holds, in place */
+    return mdyn_jointbus_send_holds(bus, &cmd[first], &cal->hold[first], mask);
+}
+
+static int step_buses(mdyn_calib *cal, mdyn_jointbus *buses, int n_buses, uint64_t now_us)
 {
     mdyn_real q[MDYN_MAX_DOF];
     mdyn_real qd[MDYN_MAX_DOF];
     mdyn_real tau[MDYN_MAX_DOF];
     mdyn_real cmd[MDYN_MAX_DOF];
     uint32_t fault;
+    int total = 0;
     int rc;
-    int j;
-    if ((cal == NULL) || (bus == NULL)) {
+    int b;
+    if ((cal == NULL) || (buses == NULL)) {
         return MDYN_ERR_NULL;
     }
-    if (bus->n != cal->n) {
+    if ((n_buses < 1) || (n_buses > MDYN_CALIB_MAX_BUSES)) {
+        return MDYN_ERR_BAD_ARG;
+    }
+    for (b = 0; b < n_buses; ++b) {
+        total += buses[b].n;
+    }
+    if (total != cal->n) {
         return MDYN_ERR_BAD_ARG;
     }
     if ((cal->phase == PH_START) && (cal->error == 0)) {
-        cal->bus_off_seen = bus->counters.bus_off;
+        cal->bus_off_seen = calib_bus_off_sum(buses, n_buses);
     }
-    (void)mdyn_jointbus_service(bus, now_us);
-    fault = (cal->error == 0) ? bus_faults(cal, bus, now_us) : 0U;
-    rc = mdyn_jointbus_read(bus, q, qd, tau);
+    for (b = 0; b < n_buses; ++b) {
+        (void)mdyn_jointbus_service(&buses[b], now_us);
+    }
+    fault = (cal->error == 0) ? bus_faults(cal, buses, n_buses, now_us) : 0U;
+    rc = read_buses(cal, buses, n_buses, q, qd, tau);
     if (rc != MDYN_OK) {
         return rc; /* nothing read: nothing sent */
-    }
-    for (j = 0; j < cal->n; ++j) {
-        if ((bus->joint[j].have & MDYN_JOINT_HAVE_TORQUE) == 0U) {
-            tau[j] = cal->tau_cmd[j];
-        }
     }
     if (fault == 0U) {
         rc = calib_step(cal, now_us, q, qd, tau, cmd);
@@ -695,13 +780,33 @@ int mdyn_calib_step_bus(mdyn_calib *cal, mdyn_jointbus *bus, uint64_t now_us)
             cal->error = MDYN_CALIB_ERR_FAULT;
         }
         (void)stop(cal, cal->error, cmd);
-        (void)mdyn_jointbus_send_safe(bus, cal->cfg.safe_damping);
+        for (b = 0; b < n_buses; ++b) {
+            (void)mdyn_jointbus_send_safe(&buses[b], cal->cfg.safe_damping);
+        }
         return cal->error;
     }
     {
-        const int sent = mdyn_jointbus_send_torques(bus, cmd);
+        int first = 0;
+        int sent = MDYN_OK;
+        for (b = 0; b < n_buses; ++b) {
+            const int s = send_commands(cal, &buses[b], first, cmd);
+            if (sent == MDYN_OK) {
+                sent = s;
+            }
+            first += buses[b].n;
+        }
         return (sent != MDYN_OK) ? sent : rc;
     }
+}
+
+int mdyn_calib_step_buses(mdyn_calib *cal, mdyn_jointbus *buses, int n_buses, uint64_t now_us)
+{
+    return step_buses(cal, buses, n_buses, now_us);
+}
+
+int mdyn_calib_step_bus(mdyn_calib *cal, mdyn_jointbus *bus, uint64_t now_us)
+{
+    return step_buses(cal, bus, 1, now_us);
 }
 
 /* The measurement of pose p: the mean of its two arrivals (from below and

@@ -95,7 +95,7 @@ static void usage(FILE *out)
             "  --summary-kv          print the summary as key=value (for scripts)\n");
     /* two strings: C99 compilers need only take 4095 characters in one */
     fprintf(out,
-            "  --calibrate OUT       gravity calibration (one bus; double and float builds): once every\n"
+            "  --calibrate OUT       gravity calibration (double and float builds; every bus): once every\n"
             "                        joint is held, move through static poses, hold, settle and average\n"
             "                        each from both sides, fit masses, centres of mass and torque scales,\n"
             "                        write the corrected text model to OUT and the report to stdout; then\n"
@@ -107,6 +107,9 @@ static void usage(FILE *out)
             "  --calibrate-kp KP,... ... the hold's stiffness per joint (one value: every joint),\n"
             "                        0..10000 N m/rad (default 200)\n"
             "  --calibrate-kd KD,... ... its damping, 0..1000 N m s/rad (default 4)\n"
+            "  --calibrate-hold WHERE ... where the hold's PD runs: software (default: in the torque\n"
+            "                        command, every protocol) or drive (in the drives' own loop where\n"
+            "                        they have one: mit, mit-damiao, robstride; software elsewhere)\n"
             "  --help\n");
 }
 
@@ -116,13 +119,13 @@ typedef struct options {
     double gravity[3];
     double rate, stale_ms, slew, friction_gain, damping, resume_ms, duration, payload_at, t_max, first_id;
     mdyn_options_payload payload;
-    int have_gravity, have_stale, have_resume, have_t_max;
+    int have_gravity, have_stale, have_resume, have_t_max, have_robot;
     int no_comp, status, summary_kv, list_robots, check, allow_overload;
     double reenable_ms;
     double rt_priority;
     int have_rt;
     /* --calibrate */
-    const char *calibrate_out, *poses_path;
+    const char *calibrate_out, *poses_path, *calib_hold;
     double calib_poses, calib_speed;
     double calib_kp[MDYN_MAX_DOF], calib_kd[MDYN_MAX_DOF];
     int have_calib_poses, have_calib_speed, n_calib_kp, n_calib_kd;
@@ -320,6 +323,7 @@ static int parse_options(int argc, char **argv, options *o)
         {"--calibrate-speed", MDYN_OPTION_NUMBER, &o->calib_speed, 0.05, 3.0, 0, 0, 0, &o->have_calib_speed},
         {"--calibrate-kp", MDYN_OPTION_LIST, o->calib_kp, 0.0, 10000.0, 0, MDYN_MAX_DOF, ',', &o->n_calib_kp},
         {"--calibrate-kd", MDYN_OPTION_LIST, o->calib_kd, 0.0, 1000.0, 0, MDYN_MAX_DOF, ',', &o->n_calib_kd},
+        {"--calibrate-hold", MDYN_OPTION_STRING, &o->calib_hold, 0, 0, 0, 0, 0, NULL},
     };
     memset(o, 0, sizeof *o);
     o->motor = "ak80-9";
@@ -1362,10 +1366,6 @@ static int prepare_calibration(app *a, const options *o)
     mdyn_calib_config cfg;
     int rc, j, k;
     char err[512];
-    if (a->n_buses != 1) {
-        fprintf(stderr, PROG ": --calibrate drives one bus; %s describes %d\n", o->config_path, a->n_buses);
-        return -1;
-    }
     /* the counts first: the loop below reads one value per joint */
     if (((o->n_calib_kp > 1) && (o->n_calib_kp != a->model.n)) || ((o->n_calib_kd > 1) && (o->n_calib_kd != a->model.n))) {
         fprintf(stderr, PROG ": --calibrate-%s has %d values: give one (every joint) or %d\n",
@@ -1380,14 +1380,17 @@ static int prepare_calibration(app *a, const options *o)
         return -1;
     }
     for (j = 0; j < a->model.n; ++j) {
-        const double limit = mdyn_real_to_double(a->bus[0].config[j].torque_limit);
-        if ((limit > 0.0) && (limit < mdyn_real_to_double(cfg.torque_limit[j]))) cfg.torque_limit[j] = a->bus[0].config[j].torque_limit;
+        const mdyn_can_joint_config *jc = joint_config(a, j);
+        const double limit = mdyn_real_to_double(jc->torque_limit);
+        if ((limit > 0.0) && (limit < mdyn_real_to_double(cfg.torque_limit[j]))) cfg.torque_limit[j] = jc->torque_limit;
         if (o->n_calib_kp > 0) cfg.kp[j] = mdyn_real_from_double(o->calib_kp[(o->n_calib_kp == 1) ? 0 : j]);
         if (o->n_calib_kd > 0) cfg.kd[j] = mdyn_real_from_double(o->calib_kd[(o->n_calib_kd == 1) ? 0 : j]);
     }
     cfg.max_velocity = mdyn_real_from_double(o->have_calib_speed ? o->calib_speed : 0.8);
     cfg.max_accel = mdyn_real_from_double(2.5 * mdyn_real_to_double(cfg.max_velocity));
+    cfg.drive_pd = ((o->calib_hold != NULL) && (strcmp(o->calib_hold, "drive") == 0)) ? 1u : 0u;
     cfg.safe_damping = mdyn_real_from_double(o->damping);
+    cfg.drive_pd = ((o->calib_hold != NULL) && (strcmp(o->calib_hold, "drive") == 0)) ? 1u : 0u;
     if (o->poses_path != NULL) {
         rc = mdyn_poses_load(o->poses_path, &a->model, NULL, &a->pose_file, err, sizeof err);
         if (rc != MDYN_OK) {
@@ -1442,7 +1445,25 @@ static int prepare_calibration(app *a, const options *o)
         if (a->cal.scale_unseen[j]) printf("; %d sees no gravity", j);
         if (a->cal.scale_weak[j]) printf("; %d too little torque", j);
     }
-    printf(")\n");
+    printf("); the hold's PD ");
+    if (cfg.drive_pd) {
+        int in_drive = 0, in_software = 0;
+        printf("in the drives of joints");
+        for (j = 0; j < a->model.n; ++j) {
+            int kb;
+            const mdyn_jointbus *bus = bus_of(a, j, &kb);
+            if (mdyn_jointbus_has_hold(bus, kb)) printf("%s%d", in_drive++ ? "," : " ", j);
+        }
+        if (!in_drive) printf(" none");
+        for (j = 0; j < a->model.n; ++j) {
+            int kb;
+            const mdyn_jointbus *bus = bus_of(a, j, &kb);
+            if (!mdyn_jointbus_has_hold(bus, kb)) printf("%s%d", in_software++ ? "," : ", in software on joints ", j);
+        }
+        printf("\n");
+    } else {
+        printf("in software\n");
+    }
     fflush(stdout);
     a->cal_state = CAL_WAITING;
     return 0;
@@ -1526,9 +1547,9 @@ static int finish_calibration(app *a, const options *o)
      * factor (mdyn_calibrate.h); offsets as they were */
     t = a->model_torque;
     for (j = 0; j < a->model.n; ++j) {
-        scale_before[j] = mdyn_real_to_double(a->bus[0].config[j].torque_scale);
+        scale_before[j] = mdyn_real_to_double(joint_config(a, j)->torque_scale);
         t.scale[j] = scale_before[j] * mdyn_real_to_double(a->cal_res.scale[j]);
-        t.offset[j] = mdyn_real_to_double(a->bus[0].config[j].torque_offset);
+        t.offset[j] = mdyn_real_to_double(joint_config(a, j)->torque_offset);
         t.scale_line[j] = 1;
         t.offset_line[j] = (t.offset[j] != 0.0) ? 1 : 0;
     }
@@ -1560,7 +1581,7 @@ static int finish_calibration(app *a, const options *o)
 static int calibration_cycle(app *a, const options *o, uint64_t now)
 {
     const double t = (double)(now - a->t0) * 1e-6;
-    const int rc = mdyn_calib_step_bus(&a->cal, &a->bus[0], now);
+    const int rc = mdyn_calib_step_buses(&a->cal, a->bus, a->n_buses, now);
     if ((rc < 0) && (a->cal.error != 0)) {
         char why[512];
         a->cal_state = CAL_FAILED;
@@ -1781,8 +1802,12 @@ int main(int argc, char **argv)
     }
     if (o.list_robots) return mdyn_options_list_robots(stdout);
     if ((o.calibrate_out == NULL) && ((o.poses_path != NULL) || o.have_calib_poses || o.have_calib_speed ||
-                                      (o.n_calib_kp > 0) || (o.n_calib_kd > 0))) {
+                                      (o.n_calib_kp > 0) || (o.n_calib_kd > 0) || (o.calib_hold != NULL))) {
         fprintf(stderr, PROG ": --poses and --calibrate-* go with --calibrate OUT\n");
+        return 2;
+    }
+    if ((o.calib_hold != NULL) && (strcmp(o.calib_hold, "software") != 0) && (strcmp(o.calib_hold, "drive") != 0)) {
+        fprintf(stderr, PROG ": --calibrate-hold '%s': software or drive\n", o.calib_hold);
         return 2;
     }
     if ((o.calibrate_out != NULL) && (o.no_comp || (o.payload.link >= 0) || ((o.poses_path != NULL) && o.have_calib_poses))) {

@@ -32,6 +32,8 @@ refused "--poses and --calibrate-poses" "not with both --poses and --calibrate-p
     --poses "$tmp/four.txt" --calibrate-poses 6
 refused "--calibrate-poses 1" "--calibrate-poses" --calibrate "$tmp/out.txt" --calibrate-poses 1
 refused "--calibrate-speed 9" "--calibrate-speed" --calibrate "$tmp/out.txt" --calibrate-speed 9
+refused "--calibrate-hold without --calibrate" "--poses and --calibrate-* go with --calibrate OUT" --calibrate-hold drive
+refused "--calibrate-hold motor" "--calibrate-hold 'motor': software or drive" --calibrate "$tmp/out.txt" --calibrate-hold motor
 
 if [ "$scalar" = fixed ]; then
     refused "the fit in Q16.16" "the fixed-point build does not fit: use a double or float build" --calibrate "$tmp/out.txt"
@@ -49,10 +51,21 @@ refused "--calibrate-kp with 2 values" "--calibrate-kp has 2 values: give one (e
 "$gc" $base --calibrate "$tmp/out.txt" --calibrate-poses 8 > "$tmp/out" 2> "$tmp/err"
 rc=$?
 want="calibration: 8 poses generated (design condition number"
-if [ $rc -eq 0 ] && grep -qF "$want" "$tmp/out" && grep -qF "torque scales fitted on joints 2,3 (reference joint 1; 0 sees no gravity" "$tmp/out"; then
+if [ $rc -eq 0 ] && grep -qF "$want" "$tmp/out" && grep -qF "torque scales fitted on joints 2,3 (reference joint 1; 0 sees no gravity" "$tmp/out" &&
+    grep -qF "the hold's PD in software" "$tmp/out"; then
     say "ok: generated poses: $(grep '^calibration:' "$tmp/out")"
 else
-    bad "8 generated poses: exit $rc, no '$want' with the scales of joints 2,3:"
+    bad "8 generated poses: exit $rc, no '$want' with the scales of joints 2,3 and the PD in software:"
+    cat "$tmp/out" "$tmp/err" >&2
+fi
+# the PD in the drives: every joint of this MIT bus has one
+"$gc" $base --calibrate "$tmp/out.txt" --calibrate-poses 8 --calibrate-hold drive > "$tmp/out" 2> "$tmp/err"
+rc=$?
+want="the hold's PD in the drives of joints 0,1,2,3,4,5,6"
+if [ $rc -eq 0 ] && grep -qF "$want" "$tmp/out"; then
+    say "ok: --calibrate-hold drive: $want"
+else
+    bad "--calibrate-hold drive: exit $rc, no '$want':"
     cat "$tmp/out" "$tmp/err" >&2
 fi
 "$gc" $base --calibrate "$tmp/out.txt" --poses "$tmp/four.txt" > "$tmp/out" 2> "$tmp/err"

@@ -109,6 +109,10 @@ static void setup_bus(const mdyn_real *q0, double coulomb, double viscous, const
     for (j = 0; j < plant.n; ++j) assert_int_equal((int)bus.joint[j].mode, (int)MDYN_JOINT_ENABLED);
 }
 
+/* 1: the calibrations of calibrate_and_check close the PD in the drives
+ * (cfg.drive_pd) */
+static int use_drive_pd;
+
 static void test_config(mdyn_calib_config *cfg)
 {
     static const double kp[7] = {300, 300, 300, 300, 80, 80, 40};
@@ -122,6 +126,7 @@ static void test_config(mdyn_calib_config *cfg)
     }
     cfg->max_velocity = TR(0.8);
     cfg->max_accel = TR(2.0);
+    cfg->drive_pd = (uint8_t)use_drive_pd;
 }
 
 /* Runs the sequence at 1 kHz until it is measured (or stops); returns
@@ -215,6 +220,17 @@ static void calibrate_and_check(double coulomb, double viscous, int N_POSES)
                   cal.n_samples, (unsigned)cal.clamped);
     assert_int_equal(rc, MDYN_CALIB_MEASURED);
     assert_int_equal(cal.n_samples, 2 * N_POSES);
+    /* what the motors were sent: the PD in the frame (kp, kd, p the
+     * reference), or torque alone */
+    arm_side();
+    for (j = 0; j < 7; ++j) {
+        if (use_drive_pd) {
+            assert_true(fabs(TD(sim.cmd[j].kp) - TD(cfg.kp[j])) <= 500.0 / 4095.0);
+            assert_true(fabs(TD(sim.cmd[j].p) - TD(cal.hold[j].q)) <= 25.0 / 65535.0);
+        } else {
+            assert_true(mdyn_eq(sim.cmd[j].kp, MDYN_REAL_C(0.0)));
+        }
+    }
     assert_int_equal(mdyn_calib_solve(&cal, &res, &corrected), MDYN_OK);
     /* references */
     assert_int_equal(mdyn_gravity_params(&plant, pi), MDYN_OK);
@@ -279,6 +295,16 @@ static void test_calibration_recovers_the_arm(void **state)
     calibrate_and_check(0.2, 0.05, 16);
 }
 
+/* The same calibration with the PD closed in the drives (cfg.drive_pd):
+ * the same 2 % on the base parameters and the scale, and the arm held. */
+static void test_calibration_with_drive_pd(void **state)
+{
+    (void)state;
+    use_drive_pd = 1;
+    calibrate_and_check(0.2, 0.05, 16);
+    use_drive_pd = 0;
+}
+
 static void test_calibration_with_friction(void **state)
 {
     (void)state;
@@ -334,6 +360,127 @@ static void test_fault_stops_the_sequence(void **state)
     assert_int_equal(mdyn_calib_hold(&cal), MDYN_CALIB_ERR_FAULT);
     /* what was measured before the fault is kept, but too little to fit */
     assert_int_equal(mdyn_calib_solve(&cal, &res, NULL), MDYN_ERR_TOO_FEW_POSES);
+}
+
+/* The arm over two buses (joints 0-3 on one transport, 4-6 on another, as
+ * the shoulder on can0 and the wrist on can1): mdyn_calib_step_buses runs
+ * the one sequence over both, to the same fit as one bus; then joint 5
+ * (bus 1's second) falls silent: the fault is named in the model's
+ * numbering and the safe command goes out on both buses. */
+static test_transport tt2;
+static int arm_seen2;
+static mdyn_jointbus buses[2];
+static mdyn_calib_result res_two;
+
+static void arm_side_two(void)
+{
+    const mdyn_can_frame *f;
+    mdyn_can_frame reply;
+    tt2.now = tt.now;
+    while ((f = test_transport_next_sent(&tt, &arm_seen)) != NULL) {
+        (void)mdyn_simarm_advance(&sim, tt.now);
+        if (mdyn_simarm_handle_frame(&sim, f, tt.now, &reply) == 1) test_transport_push(&tt, &reply);
+    }
+    while ((f = test_transport_next_sent(&tt2, &arm_seen2)) != NULL) {
+        (void)mdyn_simarm_advance(&sim, tt.now);
+        if (mdyn_simarm_handle_frame(&sim, f, tt.now, &reply) == 1) test_transport_push(&tt2, &reply);
+    }
+    assert_int_equal(mdyn_simarm_advance(&sim, tt.now), MDYN_OK);
+}
+
+static void test_calibration_over_two_buses(void **state)
+{
+    mdyn_calib_config cfg;
+    mdyn_real cond;
+    int rc = MDYN_CALIB_RUNNING;
+    int sent0 = 0, sent1 = 0;
+    long c;
+    int j;
+    (void)state;
+    assert_int_equal(mdyn_model_panda(&nominal), MDYN_OK);
+    make_plant();
+    test_config(&cfg);
+    assert_int_equal(mdyn_calib_generate_poses(&nominal, &ident, &data, &cfg, 8, 12, 4242u, poses, &cond), MDYN_OK);
+    setup_bus(hold_q0, 0.2, 0.05, NULL); /* the sim and the joint table; the one bus is not used */
+    test_transport_init(&tt2);
+    arm_seen2 = 0;
+    assert_int_equal(mdyn_jointbus_init(&buses[0], joints, 4, &tt.iface), MDYN_OK);
+    assert_int_equal(mdyn_jointbus_init(&buses[1], &joints[4], 3, &tt2.iface), MDYN_OK);
+    for (j = 0; j < 2; ++j) assert_int_equal(mdyn_jointbus_enable(&buses[j], -1, tt.now), MDYN_OK);
+    for (c = 0; c < 50; ++c) {
+        int pending;
+        tt.now += 1000u;
+        pending = mdyn_jointbus_service(&buses[0], tt.now);
+        pending += mdyn_jointbus_service(&buses[1], tt.now);
+        if (pending == 0) break;
+        arm_side_two();
+        (void)mdyn_jointbus_poll(&buses[0], 0, 256);
+        (void)mdyn_jointbus_poll(&buses[1], 0, 256);
+    }
+    for (j = 0; j < 7; ++j)
+        assert_int_equal((int)buses[(j < 4) ? 0 : 1].joint[(j < 4) ? j : j - 4].mode, (int)MDYN_JOINT_ENABLED);
+    /* sizes that do not add up, a bus count out of range */
+    assert_int_equal(mdyn_calib_init(&cal, &nominal, &ident, &cfg, poses, 8), MDYN_OK);
+    assert_int_equal(mdyn_calib_step_buses(&cal, buses, 1, tt.now), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_calib_step_buses(&cal, buses, 0, tt.now), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_calib_step_buses(&cal, buses, MDYN_CALIB_MAX_BUSES + 1, tt.now), MDYN_ERR_BAD_ARG);
+    assert_int_equal(mdyn_calib_step_buses(&cal, NULL, 2, tt.now), MDYN_ERR_NULL);
+    for (c = 0; (c < 300000) && (rc == MDYN_CALIB_RUNNING); ++c) {
+        tt.now += 1000u;
+        arm_side_two();
+        (void)mdyn_jointbus_poll(&buses[0], 0, 256);
+        (void)mdyn_jointbus_poll(&buses[1], 0, 256);
+        rc = mdyn_calib_step_buses(&cal, buses, 2, tt.now);
+    }
+    print_message("two buses: %d after %.1f s simulated, %d samples\n", rc, (double)c / 1000.0, cal.n_samples);
+    assert_int_equal(rc, MDYN_CALIB_MEASURED);
+    assert_int_equal(mdyn_calib_solve(&cal, &res, &corrected), MDYN_OK);
+    print_message("two buses: joint %d's scale %.5f (true %.2f)\n", SCALED_JOINT, TD(res.scale[SCALED_JOINT]), TRUE_SCALE);
+    assert_true(fabs(TD(res.scale[SCALED_JOINT]) / TRUE_SCALE - 1.0) < 0.02);
+    res_two = res;
+    /* joint 5 falls silent: stale within its 20 ms, named as joint 5 */
+    assert_int_equal(mdyn_simarm_set_silent(&sim, 5, 1), MDYN_OK);
+    for (c = 0; (c < 100) && (rc != MDYN_CALIB_ERR_FAULT); ++c) {
+        tt.now += 1000u;
+        arm_side_two();
+        (void)mdyn_jointbus_poll(&buses[0], 0, 256);
+        (void)mdyn_jointbus_poll(&buses[1], 0, 256);
+        sent0 = tt.send_calls;
+        sent1 = tt2.send_calls;
+        rc = mdyn_calib_step_buses(&cal, buses, 2, tt.now);
+    }
+    print_message("two buses: joint 5 silent: stopped after %ld ms, fault 0x%x joints 0x%x\n", c, (unsigned)cal.fault,
+                  (unsigned)cal.fault_joints);
+    assert_int_equal(rc, MDYN_CALIB_ERR_FAULT);
+    assert_true(c <= 22);
+    assert_int_equal((int)cal.fault, (int)MDYN_CALIB_FAULT_STALE);
+    assert_int_equal((int)cal.fault_joints, 1 << 5);
+    /* that cycle's safe command: on both buses, zero torque on every heard joint */
+    assert_true(tt.send_calls - sent0 == 4 && tt2.send_calls - sent1 == 3);
+    arm_side_two();
+    for (j = 0; j < 7; ++j) {
+        if (j == 5) continue;
+        assert_true(fabs(TD(sim.cmd[j].t)) < 0.03 && mdyn_eq(sim.cmd[j].kp, MDYN_REAL_C(0.0)));
+    }
+    /* the same sequence as over one bus: the same poses there give the
+     * same fit, bit for bit (each cycle's frames reach the simulated arm
+     * at the same instant on either bus layout) */
+    {
+        double elapsed, worst = 0.0;
+        int k;
+        setup_bus(hold_q0, 0.2, 0.05, NULL);
+        assert_int_equal(mdyn_calib_init(&cal, &nominal, &ident, &cfg, poses, 8), MDYN_OK);
+        assert_int_equal(run_sequence(300.0, 0.0, &elapsed), MDYN_CALIB_MEASURED);
+        assert_int_equal(mdyn_calib_solve(&cal, &res, NULL), MDYN_OK);
+        for (k = 0; k < res.nb; ++k) {
+            const double d = fabs(TD(res_two.beta[k]) - TD(res.beta[k]));
+            if (d > worst) worst = d;
+        }
+        print_message("two buses against one: largest base parameter difference %.3g, joint %d's scale %.3g\n",
+                      worst, SCALED_JOINT, fabs(TD(res_two.scale[SCALED_JOINT]) - TD(res.scale[SCALED_JOINT])));
+        assert_true(worst == 0.0);
+        assert_true(TD(res_two.scale[SCALED_JOINT]) == TD(res.scale[SCALED_JOINT]));
+    }
 }
 
 /* mdyn_calib_hold mid-move (an operator's SIGINT): no more moves or
@@ -507,7 +654,9 @@ int main(void)
         cmocka_unit_test(test_calibration_recovers_the_arm),
 #if !MDYN_SCALAR_IS_FIXED
         cmocka_unit_test(test_calibration_with_friction),
+        cmocka_unit_test(test_calibration_with_drive_pd),
         cmocka_unit_test(test_fault_stops_the_sequence),
+        cmocka_unit_test(test_calibration_over_two_buses),
         cmocka_unit_test(test_hold_stops_the_moves),
         cmocka_unit_test(test_nonfinite_input_stops),
         cmocka_unit_test(test_bad_poses_refused),

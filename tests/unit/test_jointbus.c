@@ -633,6 +633,75 @@ static void test_send_torques(void **state)
     assert_int_equal(mdyn_jointbus_send_torques(&r.bus, NULL), MDYN_ERR_NULL);
 }
 
+/*
+ * The hold command (the drive's own PD), bit for bit over the default MIT
+ * range (p +-12.5 in 16 bits, v +-65, kp 0..500, kd 0..5, t +-18 in 12 bits:
+ * u = trunc((x - min) (2^bits - 1) / (max - min))):
+ *   joint 1 (gear 1): q 0.5, qd 0, kp 101, kd 2.1, tau 3 -> p 34078.2,
+ *     v 2047.5 (0 in +-65), kp 827.19, kd 1719.9, t 2388.75: 85 1E | 7F F | 3 3B | 6B 7 | 9 54;
+ *   joint 0 (gear 2, direction -1, offset 0.1): q 0.4 -> p = -(0.4 + 0.1) 2
+ *     = -1 (30146.1), qd 0.2 -> v -0.4 (2034.92), kp 101 / 2^2 = 25.25
+ *     (206.7975), kd 2.1 / 4 = 0.525 (429.975), tau 3.1 -> t -1.55
+ *     (1871.1875): 75 C2 | 7F 2 | 0 CE | 1A D | 7 4F;
+ *   a joint with torque scale 1.25 (gear 1): kp 101 / 1.25 = 80.8 (661.752),
+ *     kd 1.68 (1375.92), tau 3 -> t 2.4 (2320.5): 85 1E 7F F2 95 55 F9 10.
+ */
+static void test_send_hold(void **state)
+{
+    static const uint8_t w1[8] = {0x85, 0x1E, 0x7F, 0xF3, 0x3B, 0x6B, 0x79, 0x54};
+    static const uint8_t w0[8] = {0x75, 0xC2, 0x7F, 0x20, 0xCE, 0x1A, 0xD7, 0x4F};
+    static const uint8_t ws[8] = {0x85, 0x1E, 0x7F, 0xF2, 0x95, 0x55, 0xF9, 0x10};
+    static mdyn_jointbus one;
+    static test_transport tt1;
+    mdyn_can_joint_config c1[1];
+    rig r;
+    mdyn_joint_hold h = {MDYN_REAL_C(0.5), MDYN_REAL_C(0.0), MDYN_REAL_C(101.0), MDYN_REAL_C(2.1), MDYN_REAL_C(3.0)};
+    (void)state;
+    rig_mixed(&r);
+    assert_int_equal(mdyn_jointbus_has_hold(&r.bus, 0), 1);
+    assert_int_equal(mdyn_jointbus_has_hold(&r.bus, 1), 1);
+    assert_int_equal(mdyn_jointbus_has_hold(&r.bus, 2), 0); /* ODrive */
+    assert_int_equal(mdyn_jointbus_has_hold(&r.bus, 3), 1); /* Damiao */
+    assert_int_equal(mdyn_jointbus_has_hold(&r.bus, 4), 0);
+    assert_int_equal(mdyn_jointbus_has_hold(NULL, 0), 0);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 1, &h), MDYN_OK);
+    tc_expect_frame(test_transport_sent(&r.tt, 0), 2, 0, 8, w1, "joint 1 hold");
+    h.q = MDYN_REAL_C(0.4);
+    h.qd = MDYN_REAL_C(0.2);
+    h.tau = MDYN_REAL_C(3.1);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 0, &h), MDYN_OK);
+    tc_expect_frame(test_transport_sent(&r.tt, 1), 1, 0, 8, w0, "joint 0 hold (gear 2, direction -1, offset)");
+    assert_int_equal(r.bus.counters.clamped_commands, 0);
+    /* over joint 0's 5 N m limit: the feed-forward clamped, counted */
+    h.tau = MDYN_REAL_C(50.0);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 0, &h), MDYN_OK);
+    assert_int_equal(r.bus.counters.clamped_commands, 1);
+    /* refused, nothing sent: no drive-side PD, not finite, negative gains */
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 2, &h), MDYN_ERR_UNSUPPORTED);
+    h.tau = MDYN_REAL_C(0.0);
+    h.kd = tu_nan();
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 1, &h), MDYN_ERR_NONFINITE_TAU);
+    assert_int_equal(r.bus.counters.nonfinite_commands, 1);
+    h.kd = MDYN_REAL_C(-1.0);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 1, &h), MDYN_ERR_BAD_ARG);
+    assert_int_equal(r.tt.n_sent, 3);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 4, &h), MDYN_ERR_BAD_INDEX);
+    assert_int_equal(mdyn_jointbus_send_hold(NULL, 0, &h), MDYN_ERR_NULL);
+    assert_int_equal(mdyn_jointbus_send_hold(&r.bus, 0, NULL), MDYN_ERR_NULL);
+    /* the torque scale divides the gains and the feed-forward */
+    test_transport_init(&tt1);
+    c1[0] = mit(2, 0);
+    c1[0].torque_scale = MDYN_REAL_C(1.25);
+    c1[0].torque_limit = MDYN_REAL_C(100.0);
+    assert_int_equal(mdyn_jointbus_init(&one, c1, 1, &tt1.iface), MDYN_OK);
+    h.q = MDYN_REAL_C(0.5);
+    h.qd = MDYN_REAL_C(0.0);
+    h.kd = MDYN_REAL_C(2.1);
+    h.tau = MDYN_REAL_C(3.0);
+    assert_int_equal(mdyn_jointbus_send_hold(&one, 0, &h), MDYN_OK);
+    tc_expect_frame(test_transport_sent(&tt1, 0), 2, 0, 8, ws, "torque scale 1.25");
+}
+
 /* The safe command: pure damping on the MIT joints (kd = damping / g^2 at
  * the motor, everything else zero), zero torque on the others, SYNC after a
  * CiA 402 joint; with damping 0 the same frames as zero torques. */
@@ -1162,6 +1231,7 @@ int main(void)
         cmocka_unit_test(test_counters),         cmocka_unit_test(test_poll),
         cmocka_unit_test(test_staleness),        cmocka_unit_test(test_cia402_heartbeat),
         cmocka_unit_test(test_send_torques),     cmocka_unit_test(test_send_cia402),
+        cmocka_unit_test(test_send_hold),
         cmocka_unit_test(test_send_safe),        cmocka_unit_test(test_send_safe_cia402),
         cmocka_unit_test(test_set_zero_request), cmocka_unit_test(test_sequence_mit),
         cmocka_unit_test(test_lost_when_stale),

@@ -14,6 +14,8 @@
 # Then a second run: a bus-off error frame on vcan1 (injected with cansend,
 # as a controller's driver reports it) puts the arm in the safe state, and
 # gravcomp's messages name the bus that went bus-off, not only "bus-off".
+# Then a third: gravcomp --calibrate over both buses with the hold's PD in
+# the drives (--calibrate-hold drive), four poses from a file.
 # Usage: tests/vcan/check_two_buses.sh BUILD_DIR OUTDIR
 set -u
 . "$(dirname "$0")/../../tools/wait_for.sh"
@@ -140,5 +142,65 @@ if [ $crc -ne 1 ] || ! grep -qF "$want" "$out/busoff-ctl.err"; then
     status=1
 else
     echo "check_two_buses: bus-off on vcan1: $(grep -F 'SAFE STATE' "$out/busoff-ctl.err" | head -n 1)"
+fi
+# The calibration over both buses, with the PD in the drives (--calibrate-hold
+# drive): 4 poses near q0, from a file. The fit itself is checked over one
+# bus by program_calibrate.sh, and one bus against two bit for bit in
+# tests/integration/test_calibrate.c; here: the sequence runs to its end
+# over both buses, every pose measured, the model written and loadable, and
+# the MIT commands on each bus carry the PD (kp > 0) while it runs. Four
+# poses fit the arm loosely (a torque scale came out 0.90 here); loaded
+# with torque limits of 40 N m, which a motor of +-60 N m at that scale
+# still delivers (at 60, gravcomp refuses the model, naming the joint).
+
+printf '%s\n' "0.3 -0.5 0.2 -2.1 0.3 1.6 0.5" "0.5 -0.3 0.4 -1.9 0.5 1.8 0.7" \
+    "0.1 -0.6 0.0 -2.2 0.1 1.4 0.3" "0.4 -0.2 -0.1 -1.8 0.0 1.7 0.6" > "$out/cal-poses.txt"
+candump -L vcan0 > "$out/cal-vcan0.log" 2>/dev/null &
+dump0=$!
+candump -L vcan1 > "$out/cal-vcan1.log" 2>/dev/null &
+dump1=$!
+# shellcheck disable=SC2086
+"$build/bin/virtual_arm" --iface vcan0:0-3,vcan1:4-6 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 \
+    --coulomb 0.5 --viscous 0.6 --hold 0.5 --watchdog-ms 25 --duration 100000 --quiet $rt_arm \
+    > "$out/cal-arm.txt" 2>&1 &
+arm=$!
+sleep 0.3
+# shellcheck disable=SC2086
+"$build/bin/gravcomp" --config "$out/two-buses.conf" --robot $robot --gravity $gravity --rate 1000 \
+    --allow-overload --duration 1000 $rt_ctl --calibrate "$out/cal.txt" --poses "$out/cal-poses.txt" \
+    --calibrate-speed 1.0 --calibrate-kp 300,300,300,300,80,80,40 --calibrate-kd 12,12,8,8,1.5,1.5,0.5 \
+    --calibrate-hold drive --events "$out/cal-ctl-events.csv" > "$out/cal-ctl.txt" 2> "$out/cal-ctl.err" &
+ctl=$!
+wait_for $ctl "$out/cal-ctl.err" 'calibration done' 3000 || true
+kill -INT $ctl 2>/dev/null
+wait $ctl
+crc=$?
+kill -INT $arm 2>/dev/null
+wait $arm
+kill $dump0 $dump1 2>/dev/null
+wait $dump0 2>/dev/null
+wait $dump1 2>/dev/null
+poses=$(grep -c ',calibration_pose,' "$out/cal-ctl-events.csv" 2>/dev/null)
+plan="the hold's PD in the drives of joints 0,1,2,3,4,5,6"
+# MIT commands (8 bytes to motor IDs 1..7) with kp (12 bits: byte 3's low
+# nibble, byte 4) above 0, per bus
+pd0=$(awk '$3 ~ /^00[1-4]#/ { d = substr($3, 5); if (length(d) == 16 && (substr(d, 8, 1) substr(d, 9, 2)) != "000") n++ } END { print n + 0 }' "$out/cal-vcan0.log")
+pd1=$(awk '$3 ~ /^00[5-7]#/ { d = substr($3, 5); if (length(d) == 16 && (substr(d, 8, 1) substr(d, 9, 2)) != "000") n++ } END { print n + 0 }' "$out/cal-vcan1.log")
+if [ $crc -ne 0 ] || [ "$poses" != 4 ] || ! grep -qF "$plan" "$out/cal-ctl.txt" || [ ! -s "$out/cal.txt" ] ||
+    [ "$pd0" -lt 1000 ] || [ "$pd1" -lt 1000 ]; then
+    echo "check_two_buses: FAIL: calibration over two buses: gravcomp exit $crc (want 0), $poses poses measured (want 4)," \
+        "plan line with '$plan': $(grep -qF "$plan" "$out/cal-ctl.txt" && echo yes || echo no)," \
+        "model $( [ -s "$out/cal.txt" ] && echo written || echo missing), PD frames $pd0 on vcan0 and $pd1 on vcan1 (want >= 1000 each):" >&2
+    tail -n 5 "$out/cal-ctl.err" >&2
+    status=1
+elif sed 's/^torque_limit = 60$/torque_limit = 40/' "$out/two-buses.conf" > "$out/cal-use.conf" &&
+    ! "$build/bin/gravcomp" --check --config "$out/cal-use.conf" --model "$out/cal.txt" --gravity $gravity \
+        --allow-overload > "$out/cal-check.txt" 2>&1; then
+    echo "check_two_buses: FAIL: the model calibrated over two buses does not load:" >&2
+    cat "$out/cal-check.txt" >&2
+    status=1
+else
+    echo "check_two_buses: ok   calibration over two buses, PD in the drives: 4 poses measured, $pd0 PD commands on" \
+        "vcan0 and $pd1 on vcan1, the model written and loaded ($(grep 'residual rms' "$out/cal-ctl.txt" | sed 's/^calibration: //'))"
 fi
 exit $status

@@ -93,6 +93,9 @@
 #define mdyn_jointbus_stale_mask MDYN_CAN_API(mdyn_jointbus_stale_mask)
 #define mdyn_jointbus_read MDYN_CAN_API(mdyn_jointbus_read)
 #define mdyn_jointbus_send_torque MDYN_CAN_API(mdyn_jointbus_send_torque)
+#define mdyn_jointbus_send_hold MDYN_CAN_API(mdyn_jointbus_send_hold)
+#define mdyn_jointbus_has_hold MDYN_CAN_API(mdyn_jointbus_has_hold)
+#define mdyn_jointbus_send_holds MDYN_CAN_API(mdyn_jointbus_send_holds)
 #define mdyn_jointbus_send_torques MDYN_CAN_API(mdyn_jointbus_send_torques)
 #define mdyn_jointbus_send_safe MDYN_CAN_API(mdyn_jointbus_send_safe)
 #define mdyn_jointbus_now_us MDYN_CAN_API(mdyn_jointbus_now_us)
@@ -414,6 +417,60 @@ int mdyn_jointbus_read(const mdyn_jointbus *bus, mdyn_real *q, mdyn_real *qd, md
  * the transport's code (counted as tx failure). O(1).
  */
 int mdyn_jointbus_send_torque(mdyn_jointbus *bus, int j, mdyn_real tau);
+
+/* A hold command in joint units: the drive's own PD loop about (q, qd) with
+ * gains kp (N m/rad), kd (N m s/rad) plus the feed-forward torque tau (N m),
+ * all at the joint. */
+typedef struct mdyn_joint_hold {
+    mdyn_real q;
+    mdyn_real qd;
+    mdyn_real kp;
+    mdyn_real kd;
+    mdyn_real tau;
+} mdyn_joint_hold;
+
+/*
+ * Sends joint j a hold command that its drive's own loop closes (MIT and
+ * Damiao MIT mode, Robstride operation control: p, v, kp, kd and t in one
+ * frame): the drive applies kp (q - q_meas) + kd (qd - qd_meas) + tau at
+ * its own rate, from its own encoder, with no bus delay in the loop. The
+ * conversion to the motor's side: p and v as positions and velocities
+ * (mdyn_can_joint_position_from_si, _velocity_from_si), tau as a torque
+ * command (clamped to torque_limit, counted, then inverted as
+ * send_torque), and the gains through the gear and the torque scale:
+ * kp_motor = kp sp / (ks g^2), kd_motor = kd sv / (ks g^2) (sp, sv the
+ * position and velocity scales), so that the joint sees kp and kd. Every
+ * field is clamped to the motor's range (counted once per frame). The
+ * joint torque of the loop itself is not bounded here: a drive with a
+ * large error applies up to its T range; a caller that must bound it
+ * (mdyn_calib_step_buses) sends a torque instead when its own estimate of
+ * the total exceeds the limit. An MIT joint whose enable sequence runs gets
+ * nothing (as send_torque). MDYN_OK; MDYN_ERR_NULL; MDYN_ERR_BAD_INDEX;
+ * MDYN_ERR_NONFINITE_TAU (a field not finite: nothing sent, counted as a
+ * non-finite command); MDYN_ERR_BAD_ARG (kp or kd negative);
+ * MDYN_ERR_UNSUPPORTED (a protocol without a drive-side PD here: CiA 402,
+ * ODrive, MyActuator; or a joint whose positions are counts per turn): the
+ * caller sends a torque (mdyn_jointbus_send_torque) with its own PD; the
+ * transport's code. O(1), a handful of multiplications and one division.
+ */
+int mdyn_jointbus_send_hold(mdyn_jointbus *bus, int j, const mdyn_joint_hold *h);
+
+/*
+ * One cycle's commands, as mdyn_jointbus_send_torques, where joint j with
+ * bit j of hold_mask set and a drive-side PD (mdyn_jointbus_has_hold) gets
+ * the hold command hold[j] (mdyn_jointbus_send_hold) instead of the torque
+ * tau[j]; hold may be NULL when hold_mask is 0. Every number of the cycle
+ * is checked first: one not finite sends nothing (counted,
+ * MDYN_ERR_NONFINITE_TAU); a negative gain: MDYN_ERR_BAD_ARG, nothing
+ * sent. SYNC after CiA 402 joints as send_torques. Other returns as
+ * send_torques. O(n).
+ */
+int mdyn_jointbus_send_holds(mdyn_jointbus *bus, const mdyn_real *tau, const mdyn_joint_hold *hold,
+                             uint32_t hold_mask);
+
+/* 1 when mdyn_jointbus_send_hold takes joint j (MIT, Damiao, Robstride,
+ * positions as scales), else 0 (also for a bad argument). O(1). */
+int mdyn_jointbus_has_hold(const mdyn_jointbus *bus, int j);
 
 /*
  * Sends tau[0..n-1] to all joints, then one SYNC when a CiA 402 joint is on

@@ -25,7 +25,9 @@
  * The command each cycle (software PD, which works for every protocol):
  *   tau = G_nominal(q) + kp (q_ref - q) + kd (qd_ref - qd),
  * clamped to +-torque_limit per joint (counted), with q_ref, qd_ref the
- * profile's. G_nominal is the model's gravity (the current estimate: the
+ * profile's; with cfg.drive_pd the same law closed in the drives that
+ * have a PD of their own (the bus steps send p = q_ref, v = qd_ref, kp, kd,
+ * t = G_nominal(q)), software where they have none or the clamp acts. G_nominal is the model's gravity (the current estimate: the
  * nominal model; the fit is not updated during the run).
  *
  * Settled: after the move ended, every joint stays within settle_band of
@@ -58,7 +60,7 @@
  * and for tests.
  *
  * Memory (MDYN_MAX_DOF 8, MDYN_CALIB_MAX_POSES 32): the caller's
- * mdyn_calib, 10,968 bytes in double (5,568 in float; the samples are
+ * mdyn_calib, 11,296 bytes in double (5,728 in float; the samples are
  * 2 x MDYN_CALIB_MAX_POSES x 2 MDYN_MAX_DOF reals of it), the caller's
  * mdyn_ident (27,952 / 14,076 bytes, mdyn_ident.h) and, for the fit, an
  * mdyn_calib_result (2,688 / 1,360 bytes); the poses are the caller's
@@ -70,9 +72,9 @@
  * instructions per cycle (mdyn_gravity 2,200 of them);
  * mdyn_calib_generate_poses 115 M; mdyn_calib_init 3.0 M;
  * mdyn_calib_solve 1.0 M. Stack (gcc -fstack-usage, same build, own
- * frames): step 208 bytes + mdyn_gravity's 176; step_bus 336 + the larger
- * of step's and the bus's (service 288, send_safe 224, send_torques 128,
- * plus their codecs'); solve 704; generate_poses 800; init 224 + the
+ * frames): step 208 bytes + mdyn_gravity's 176; step_bus(es) 368 + the
+ * larger of step's and the bus's (service 288, send_safe 224, send_torques
+ * 128, send_holds 160 + send_hold 208, plus their codecs'); solve 704; generate_poses 800; init 224 + the
  * ident set-up's (below 600). No heap, no printing, no OS:
  * runs on Cortex-M. Time is the caller's clock in microseconds, one step per
  * control cycle, as mdyn_gravcomp_step.
@@ -94,6 +96,7 @@
 #define mdyn_calib_init MDYN_CALIB_API(mdyn_calib_init)
 #define mdyn_calib_step MDYN_CALIB_API(mdyn_calib_step)
 #define mdyn_calib_step_bus MDYN_CALIB_API(mdyn_calib_step_bus)
+#define mdyn_calib_step_buses MDYN_CALIB_API(mdyn_calib_step_buses)
 #define mdyn_calib_solve MDYN_CALIB_API(mdyn_calib_solve)
 #define mdyn_calib_hold MDYN_CALIB_API(mdyn_calib_hold)
 
@@ -166,6 +169,16 @@ typedef struct mdyn_calib_config {
      * against a drive's torque resolution (MIT: 0.03 N m at +-60) would be
      * fitted to noise. Default 3 N m. */
     mdyn_real scale_min_torque;
+    /* drive_pd 1: mdyn_calib_step_bus(es) gives the PD to the drives that
+     * have one (MIT, Damiao, Robstride: mdyn_jointbus_send_hold, p = q_ref,
+     * v = qd_ref, kp, kd and t = G_nominal(q)), so the loop closes in the
+     * drive at its own rate with no bus delay in it; the other joints, and
+     * any joint in a cycle where the estimate of its command (the software
+     * PD's, the drive's own loop being the same law) exceeds torque_limit,
+     * get the clamped torque as with 0. Default 0 (software PD everywhere):
+     * the same law on every protocol, and the one the demo and the vcan test
+     * measured first; mdyn_calib_step (no bus) ignores it. */
+    uint8_t drive_pd;
 } mdyn_calib_config;
 
 /* One measured arrival: averaged positions and motor torques (as the bus
@@ -211,6 +224,11 @@ typedef struct mdyn_calib {
     mdyn_real sum_q[MDYN_MAX_DOF];
     mdyn_real sum_tau[MDYN_MAX_DOF];
     mdyn_real tau_cmd[MDYN_MAX_DOF]; /* last command sent */
+    /* the last step's hold commands (cfg.drive_pd): the reference q_ref,
+     * qd_ref, the gains and the feed-forward G_nominal(q), per joint; and the
+     * joints whose command it clamped (bit j) */
+    mdyn_joint_hold hold[MDYN_MAX_DOF];
+    uint32_t clamped_mask;
     int n_samples;
     mdyn_calib_sample sample[MDYN_CALIB_MAX_SAMPLES];
 } mdyn_calib;
@@ -322,6 +340,24 @@ int mdyn_calib_step(mdyn_calib *cal, uint64_t now_us, const mdyn_real *q, const 
  * not latched). Cost: mdyn_calib_step's plus n sends.
  */
 int mdyn_calib_step_bus(mdyn_calib *cal, mdyn_jointbus *bus, uint64_t now_us);
+
+/* Most joint buses mdyn_calib_step_buses drives (a bound on the argument:
+ * the buses are the caller's array), as MDYN_GRAVCOMP_MAX_BUSES. */
+#define MDYN_CALIB_MAX_BUSES 8
+
+/*
+ * mdyn_calib_step_bus over the arm's joints spread on n_buses buses
+ * (buses[0..n_buses-1]; their joints, bus after bus, are the model's, so
+ * the bus sizes add up to model->n; e.g. the shoulder on can0 and the wrist
+ * on can1). One sequence: every cycle serves, checks and reads every bus
+ * and then commands every bus; a fault on any bus (a stale or lost joint, a
+ * drive fault, bus-off) sends the safe command on every bus, with
+ * fault_joints in the model's numbering. MDYN_ERR_BAD_ARG: n_buses outside
+ * 1..MDYN_CALIB_MAX_BUSES or sizes that do not add up. Otherwise as
+ * mdyn_calib_step_bus (the first failed send's code). The transports must
+ * share one clock (now_us). Cost: mdyn_calib_step's plus n sends.
+ */
+int mdyn_calib_step_buses(mdyn_calib *cal, mdyn_jointbus *buses, int n_buses, uint64_t now_us);
 
 /*
  * Fits the poses measured so far (after MDYN_CALIB_MEASURED, or after an
