@@ -1973,7 +1973,8 @@ static int read_myact_status(mdyn_jointbus *bus, uint64_t now_us)
     for (k = 0; k < bus->n; ++k) {
         const int j = ((int)bus->status_next + k) % bus->n;
         if ((is_myact(&bus->config[j]) != 0) && (bus->joint[j].mode == (uint8_t)MDYN_JOINT_ENABLED)) {
-            bus->status_next = (uint8_t)((j + 1) % bus->n);
+            const int next = (j + 1) % bus->n;
+            bus->status_next = (uint8_t)next;
             if (mdyn_myact_encode_command((uint32_t)bus->config[j].node_id, MDYN_MYACT_CMD_STATUS1, &f) == MDYN_OK) {
                 rc = tx(bus, &f);
             }
