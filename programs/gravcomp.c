@@ -291,7 +291,7 @@ static int parse_options(int argc, char **argv, options *o)
     const mdyn_option table[] = {
         {"--iface", MDYN_OPTION_STRING, &o->iface, 0, 0, 0, 0, 0, NULL},
         {"--config", MDYN_OPTION_STRING, &o->config_path, 0, 0, 0, 0, 0, NULL},
-        {"--robot", MDYN_OPTION_STRING, &o->robot, 0, 0, 0, 0, 0, NULL},
+        {"--robot", MDYN_OPTION_STRING, &o->robot, 0, 0, 0, 0, 0, &o->have_robot},
         {"--model", MDYN_OPTION_STRING, &o->model_file, 0, 0, 0, 0, 0, NULL},
         {"--list-robots", MDYN_OPTION_FLAG, &o->list_robots, 0, 0, 0, 0, 0, NULL},
         {"--gravity", MDYN_OPTION_LIST, o->gravity, -1000.0, 1000.0, MDYN_OPTION_EXACT, 3, ',', &o->have_gravity},
@@ -354,6 +354,11 @@ static void sleep_until(uint64_t t_us)
 /* The model, with the command line's gravity and checks against it. */
 static int load_model(app *a, const options *o)
 {
+    if (o->have_robot && (o->model_file != NULL)) {
+        fprintf(stderr, PROG ": --robot %s and --model %s: give one (the model file is the whole arm)\n", o->robot,
+                o->model_file);
+        return -1;
+    }
     return mdyn_options_load_model_named(PROG, o->robot, o->model_file, o->have_gravity ? o->gravity : NULL,
                                          o->payload.link, &a->model, &a->model_torque, &a->model_names);
 }

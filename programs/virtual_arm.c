@@ -151,7 +151,7 @@ typedef struct options {
     int have_push_force, have_push_window, n_push_point, have_push_link;
     double first_id, master_id;
     mdyn_options_payload payload;
-    int have_gravity, n_q0, have_silent, have_t_max, quiet, list_robots;
+    int have_gravity, n_q0, have_silent, have_t_max, quiet, list_robots, have_robot;
     double rt_priority;
     int have_rt;
     const char *protocol;
@@ -203,7 +203,7 @@ static int parse_options(int argc, char **argv, options *o)
 {
     const mdyn_option table[] = {
         {"--iface", MDYN_OPTION_STRING, &o->iface, 0, 0, 0, 0, 0, NULL},
-        {"--robot", MDYN_OPTION_STRING, &o->robot, 0, 0, 0, 0, 0, NULL},
+        {"--robot", MDYN_OPTION_STRING, &o->robot, 0, 0, 0, 0, 0, &o->have_robot},
         {"--model", MDYN_OPTION_STRING, &o->model_file, 0, 0, 0, 0, 0, NULL},
         {"--list-robots", MDYN_OPTION_FLAG, &o->list_robots, 0, 0, 0, 0, 0, NULL},
         {"--gravity", MDYN_OPTION_LIST, o->gravity, -1000.0, 1000.0, MDYN_OPTION_EXACT, 3, ',', &o->have_gravity},
@@ -493,6 +493,11 @@ static int build_arm(app *a, const options *o)
     int j;
     if (o->iface == NULL) {
         fprintf(stderr, PROG ": --iface is required (see --help)\n");
+        return -1;
+    }
+    if (o->have_robot && (o->model_file != NULL)) {
+        fprintf(stderr, PROG ": --robot %s and --model %s: give one (the model file is the whole arm)\n", o->robot,
+                o->model_file);
         return -1;
     }
     if (mdyn_options_load_model(PROG, o->robot, o->model_file, o->have_gravity ? o->gravity : NULL, o->payload.link,

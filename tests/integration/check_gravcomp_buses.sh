@@ -64,6 +64,10 @@ awk '/^\[joint j2\]/ { print; getline; print "bus = wrist"; next } { print }' ex
     > "$tmp/interleaved.conf"
 refused "joints out of bus order" "joint 'j3' of bus 'shoulder' follows joint 'j2' of bus 'wrist': list the joints bus by bus, in section order" \
     "$gc" --check --config "$tmp/interleaved.conf" --robot panda
+refused "--robot with --model" "--robot panda and --model tests/data/model_mit_arm3_urdf.txt: give one" \
+    "$gc" --check --iface vcan0 --robot panda --model tests/data/model_mit_arm3_urdf.txt
+refused "virtual_arm: --robot with --model" "--robot panda and --model tests/data/model_mit_arm3_urdf.txt: give one" \
+    "$va" --iface vcan0 --robot panda --model tests/data/model_mit_arm3_urdf.txt
 refused "virtual_arm: a joint on no interface" "--iface vcan0:0-3,vcan1:4-5: joints 6..6 are on no interface" \
     "$va" --robot panda --iface vcan0:0-3,vcan1:4-5
 refused "virtual_arm: a gap" "'vcan1:5-6': the joints 0..6 go in order, each once (this one should start at 4)" \
