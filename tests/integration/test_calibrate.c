@@ -486,14 +486,13 @@ static void test_calibration_over_two_buses(void **state)
 /* mdyn_calib_hold mid-move (an operator's SIGINT): no more moves or
  * samples, the arm held still where the profile had got to, with torque
  * (not the safe command), every step MDYN_CALIB_HELD. */
-static void test_hold_stops_the_moves(void **state)
+static void hold_stops_the_moves(void)
 {
     mdyn_calib_config cfg;
     mdyn_real cond;
     mdyn_real q_hold[7], q_late[7];
     double elapsed, moved = 0.0, still = 0.0, t_shoulder;
     int rc, j, k, samples;
-    (void)state;
     assert_int_equal(mdyn_calib_hold(NULL), MDYN_ERR_NULL);
     assert_int_equal(mdyn_model_panda(&nominal), MDYN_OK);
     make_plant();
@@ -520,8 +519,8 @@ static void test_hold_stops_the_moves(void **state)
     }
     arm_side();
     t_shoulder = TD(sim.cmd[1].t);
-    print_message("held mid-move: %.4f rad from where it was at the hold, %.5f rad in the last 1 s, joint 1 %.2f N m\n",
-                  moved, still, t_shoulder);
+    print_message("held mid-move (PD in %s): %.4f rad from where it was at the hold, %.5f rad in the last 1 s, "
+                  "joint 1 %.2f N m\n", use_drive_pd ? "the drives" : "software", moved, still, t_shoulder);
     assert_int_equal(cal.n_samples, samples);
     assert_true(moved < 0.05);     /* stopped: braked from at most 0.8 rad/s */
     assert_true(still < 0.001);    /* and still */
@@ -532,6 +531,17 @@ static void test_hold_stops_the_moves(void **state)
     arm_side();
     (void)mdyn_jointbus_poll(&bus, 0, 256);
     assert_int_equal(mdyn_calib_step_bus(&cal, &bus, tt.now), MDYN_CALIB_HELD);
+}
+
+/* ... with the PD in software and in the drives */
+static void test_hold_stops_the_moves(void **state)
+{
+    (void)state;
+    use_drive_pd = 0;
+    hold_stops_the_moves();
+    use_drive_pd = 1;
+    hold_stops_the_moves();
+    use_drive_pd = 0;
 }
 
 /* Non-finite measurements stop the core step with a code and zero torque. */

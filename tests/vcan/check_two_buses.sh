@@ -75,32 +75,30 @@ fi
 "$build/bin/gravcomp" --check --config "$out/two-buses.conf" --robot "$robot" --gravity "$gravity" \
     --allow-overload > "$out/check.txt" 2>&1 || { cat "$out/check.txt" >&2; exit 1; }
 
+# The three runs' arm (its joints 0-3 on vcan0, 4-6 on vcan1) and
+# controller. vcan has no bit rate: the load check assumes 1 Mbit/s, where
+# the 4-joint bus is above 90 % at 1 kHz (--check prints it), so it is
+# waived (--allow-overload).
+arm_cmd="$build/bin/virtual_arm --iface vcan0:0-3,vcan1:4-6 --robot $robot --gravity $gravity --q0 $q0 --t-max 60
+    --coulomb 0.5 --viscous 0.6 --hold 0.5 --watchdog-ms 25 --quiet $rt_arm"
+ctl_cmd="$build/bin/gravcomp --config $out/two-buses.conf --robot $robot --gravity $gravity --rate 1000
+    --allow-overload $rt_ctl"
+
 candump -L vcan0 > "$out/vcan0.log" 2>/dev/null &
 dump0=$!
 candump -L vcan1 > "$out/vcan1.log" 2>/dev/null &
 dump1=$!
 # shellcheck disable=SC2086
-"$build/bin/virtual_arm" --iface vcan0:0-3,vcan1:4-6 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 \
-    --coulomb 0.5 --viscous 0.6 --hold 0.5 --watchdog-ms 25 --silent-bus 1:$silent_from:$silent_to \
-    --duration $duration --linger 60 --quiet $rt_arm --csv "$out/arm.csv" --events "$out/arm-events.csv" \
-    > "$out/arm.txt" 2>&1 &
+$arm_cmd --silent-bus 1:$silent_from:$silent_to --duration $duration --linger 60 --csv "$out/arm.csv" \
+    --events "$out/arm-events.csv" > "$out/arm.txt" 2>&1 &
 arm=$!
 sleep 0.3
-# vcan has no bit rate: the load check assumes 1 Mbit/s, where the 4-joint
-# bus is above 90 % at 1 kHz (--check prints it), so it is waived here.
 # shellcheck disable=SC2086
-"$build/bin/gravcomp" --config "$out/two-buses.conf" --robot $robot --gravity $gravity --rate 1000 \
-    --auto-resume 50 --safe-damping $safe_damping --allow-overload --summary-kv --duration 120 $rt_ctl \
-    --events "$out/ctl-events.csv" \
+$ctl_cmd --auto-resume 50 --safe-damping $safe_damping --summary-kv --duration 120 --events "$out/ctl-events.csv" \
     > "$out/ctl.txt" 2> "$out/ctl.err" &
 ctl=$!
 wait_for $arm "$out/arm-events.csv" ',end,' 1200 || true
-kill -INT $ctl 2>/dev/null
-wait $ctl
-crc=$?
-kill -INT $arm 2>/dev/null
-wait $arm
-arc=$?
+stop_pair $ctl $arm
 kill $dump0 $dump1 2>/dev/null
 wait $dump0 2>/dev/null
 wait $dump1 2>/dev/null
@@ -117,15 +115,11 @@ python3 tests/vcan/check_two_buses.py "$out" "$stale_ms" "$safe_damping" || stat
 # the run ends in the safe state (exit 1) and says which bus.
 command -v cansend >/dev/null 2>&1 || { echo "check_two_buses: cansend (can-utils) is missing" >&2; exit 1; }
 # shellcheck disable=SC2086
-"$build/bin/virtual_arm" --iface vcan0:0-3,vcan1:4-6 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 \
-    --coulomb 0.5 --viscous 0.6 --hold 0.5 --watchdog-ms 25 --duration 60 --quiet $rt_arm \
-    > "$out/busoff-arm.txt" 2>&1 &
+$arm_cmd --duration 60 > "$out/busoff-arm.txt" 2>&1 &
 arm=$!
 sleep 0.3
 # shellcheck disable=SC2086
-"$build/bin/gravcomp" --config "$out/two-buses.conf" --robot $robot --gravity $gravity --rate 1000 \
-    --safe-damping $safe_damping --allow-overload --duration 2 $rt_ctl \
-    > "$out/busoff-ctl.txt" 2> "$out/busoff-ctl.err" &
+$ctl_cmd --safe-damping $safe_damping --duration 2 > "$out/busoff-ctl.txt" 2> "$out/busoff-ctl.err" &
 ctl=$!
 sleep 1
 # An error frame: CAN_ERR_FLAG (0x20000000) with the class CAN_ERR_BUSOFF
@@ -160,23 +154,16 @@ dump0=$!
 candump -L vcan1 > "$out/cal-vcan1.log" 2>/dev/null &
 dump1=$!
 # shellcheck disable=SC2086
-"$build/bin/virtual_arm" --iface vcan0:0-3,vcan1:4-6 --robot $robot --gravity $gravity --q0 $q0 --t-max 60 \
-    --coulomb 0.5 --viscous 0.6 --hold 0.5 --watchdog-ms 25 --duration 100000 --quiet $rt_arm \
-    > "$out/cal-arm.txt" 2>&1 &
+$arm_cmd --duration 100000 > "$out/cal-arm.txt" 2>&1 &
 arm=$!
 sleep 0.3
 # shellcheck disable=SC2086
-"$build/bin/gravcomp" --config "$out/two-buses.conf" --robot $robot --gravity $gravity --rate 1000 \
-    --allow-overload --duration 1000 $rt_ctl --calibrate "$out/cal.txt" --poses "$out/cal-poses.txt" \
-    --calibrate-speed 1.0 --calibrate-kp 300,300,300,300,80,80,40 --calibrate-kd 12,12,8,8,1.5,1.5,0.5 \
-    --calibrate-hold drive --events "$out/cal-ctl-events.csv" > "$out/cal-ctl.txt" 2> "$out/cal-ctl.err" &
+$ctl_cmd --duration 1000 --calibrate "$out/cal.txt" --poses "$out/cal-poses.txt" --calibrate-speed 1.0 \
+    --calibrate-kp 300,300,300,300,80,80,40 --calibrate-kd 12,12,8,8,1.5,1.5,0.5 --calibrate-hold drive \
+    --events "$out/cal-ctl-events.csv" > "$out/cal-ctl.txt" 2> "$out/cal-ctl.err" &
 ctl=$!
 wait_for $ctl "$out/cal-ctl.err" 'calibration done' 3000 || true
-kill -INT $ctl 2>/dev/null
-wait $ctl
-crc=$?
-kill -INT $arm 2>/dev/null
-wait $arm
+stop_pair $ctl $arm
 kill $dump0 $dump1 2>/dev/null
 wait $dump0 2>/dev/null
 wait $dump1 2>/dev/null

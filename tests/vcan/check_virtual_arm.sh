@@ -88,12 +88,8 @@ run() {
         > "$out/$name-ctl.txt" 2>&1 &
     c=$!
     wait_for $a "$out/$name-arm-events.csv" ',end,' 600 || true
-    kill -INT $c 2>/dev/null
-    wait $c
-    echo $? > "$out/$name-ctl.rc"
-    kill -INT $a 2>/dev/null
-    wait $a
-    arc=$?
+    stop_pair $c $a
+    echo $crc > "$out/$name-ctl.rc"
     kill $dump 2>/dev/null
     wait $dump 2>/dev/null
     if [ $arc -ne 0 ]; then
