@@ -637,13 +637,23 @@ int mdyn_calib_step(mdyn_calib *cal, uint64_t now_us, const mdyn_real *q, const 
     return calib_step(cal, now_us, q, qd, tau_meas, tau_cmd);
 }
 
+/* The buses' bus-off counters, summed (bus_faults' reference and test). */
+static uint32_t calib_bus_off_sum(const mdyn_jointbus *buses, int n_buses)
+{
+    uint32_t sum = 0U;
+    int b;
+    for (b = 0; b < n_buses; ++b) {
+        sum += buses[b].counters.bus_off;
+    }
+    return sum;
+}
+
 /* The faults mdyn_gravcomp checks, as MDYN_CALIB_FAULT_* bits, over every
  * bus (their joints, bus after bus, are the model's). */
 static uint32_t bus_faults(mdyn_calib *cal, const mdyn_jointbus *buses, int n_buses, uint64_t now_us)
 {
     uint32_t fault = 0U;
     uint32_t joints = 0U;
-    uint32_t bus_off = 0U;
     int first = 0;
     int b;
     for (b = 0; b < n_buses; ++b) {
@@ -665,26 +675,14 @@ static uint32_t bus_faults(mdyn_calib *cal, const mdyn_jointbus *buses, int n_bu
                 /* fresh and enabled */
             }
         }
-        bus_off += bus->counters.bus_off;
         first += bus->n;
     }
     /* the counters only grow: their sum moves when any one does */
-    if (bus_off != cal->bus_off_seen) {
+    if (calib_bus_off_sum(buses, n_buses) != cal->bus_off_seen) {
         fault |= MDYN_CALIB_FAULT_BUS_OFF;
     }
     cal->fault_joints = joints;
     return fault;
-}
-
-/* The buses' bus-off counters, summed (bus_faults' reference). */
-static uint32_t calib_bus_off_sum(const mdyn_jointbus *buses, int n_buses)
-{
-    uint32_t sum = 0U;
-    int b;
-    for (b = 0; b < n_buses; ++b) {
-        sum += buses[b].counters.bus_off;
-    }
-    return sum;
 }
 
 /* Reads every bus into q, qd, tau (model order); the reported torque where
